@@ -1,0 +1,104 @@
+# rtrig - top-level Makefile.
+#
+#   make                 build everything into build/ (binaries in build/bin/)
+#   make check           install missing Debian packages (as root), build, run every test
+#   make check SAN=1     the same with AddressSanitizer + UBSan (into build/san/)
+#   make tsan            the bus's concurrency tests under ThreadSanitizer (build/tsan/)
+#   make check T=NAME    run only the test binary NAME (e.g. T=test_bus_ring);
+#                        TEST_FILTER='glob' narrows to cmocka cases inside it
+#   make bench-bus       bus latency/throughput against ck_ring and the hardware floor
+#   make deps            install (root) or print the missing Debian packages
+#
+# Modules add themselves through their module.mk fragment: objects go to
+# $(OBJ), libraries to $(LIB), programs to $(BIN), tests to $(TESTBIN).
+
+.DEFAULT_GOAL := all
+SHELL := /bin/bash
+
+SAN ?= 0
+TSAN ?= 0
+ifeq ($(TSAN),1)
+BUILD ?= build/tsan
+SANFLAGS := -fsanitize=thread
+SANWARN := -Wno-tsan
+else ifeq ($(SAN),1)
+BUILD ?= build/san
+SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+else
+BUILD ?= build
+endif
+
+OBJ := $(BUILD)/obj
+LIB := $(BUILD)/lib
+BIN := $(BUILD)/bin
+TESTBIN := $(BUILD)/tests
+
+CC ?= cc
+WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+	-Wformat=2 -Wundef -Wpointer-arith -Wvla -Wimplicit-fallthrough \
+	-Wcast-qual -Wwrite-strings -Wredundant-decls $(SANWARN)
+CPPFLAGS := -D_GNU_SOURCE -I. -MMD -MP
+CFLAGS := -std=gnu11 -O2 -g -pthread -fno-common $(WARN) $(SANFLAGS)
+LDFLAGS := -pthread $(SANFLAGS)
+CMOCKA_LIBS := -lcmocka
+
+# filled by the module fragments
+LIBS :=
+BINS :=
+TESTS :=
+TSAN_TESTS :=
+BENCHES :=
+
+# V=1 shows the full commands
+ifeq ($(V),1)
+Q :=
+say := @true
+else
+Q := @
+say := @printf '  %-6s %s\n'
+endif
+
+$(OBJ)/%.o: %.c
+	@mkdir -p $(@D)
+	$(say) CC $@
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+# A test program: $(call test_prog,NAME,SOURCES,LIBRARIES,EXTRA_LDLIBS)
+define test_prog
+TESTS_BUILT += $(TESTBIN)/$(1)
+$(TESTBIN)/$(1): $(patsubst %.c,$(OBJ)/%.o,$(2)) $(OBJ)/tests/testutil.o $(3)
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)$$(CC) $$(LDFLAGS) $$^ -o $$@ $$(CMOCKA_LIBS) $(4)
+endef
+
+include shm/module.mk
+include tests/module.mk
+
+.PHONY: all deps check tsan check-tsan run-tests bench-bus clean
+all: $(LIBS) $(BINS) $(TESTS_BUILT)
+
+deps:
+	@bash mk/deps.sh
+
+ifdef T
+RUN_TESTS := $(TESTBIN)/$(T)
+else
+RUN_TESTS := $(addprefix $(TESTBIN)/,$(TESTS))
+endif
+
+check: deps
+	@$(MAKE) --no-print-directory all
+	@bash mk/run-tests.sh $(RUN_TESTS)
+
+tsan: deps
+	@$(MAKE) --no-print-directory TSAN=1 check-tsan
+
+check-tsan: $(addprefix $(TESTBIN)/,$(TSAN_TESTS))
+	@TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+		bash mk/run-tests.sh $^
+
+clean:
+	rm -rf build
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# mk/deps.sh - the Debian 12 packages rtrig builds and tests with.
+# As root: installs the missing ones non-interactively. Otherwise: prints the
+# exact apt-get line and fails. Each package is listed with what needs it.
+set -euo pipefail
+
+pkgs=(
+	gcc make pkg-config   # the build
+	libcmocka-dev         # unit and integration tests
+	libck-dev             # ck_ring: the baseline of make bench-bus
+)
+
+missing=()
+for p in "${pkgs[@]}"; do
+	status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+	[[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+line="apt-get install -y --no-install-recommends ${missing[*]}"
+if [[ $(id -u) -ne 0 ]]; then
+	echo "deps: missing Debian packages: ${missing[*]}" >&2
+	echo "deps: run as root:  $line" >&2
+	exit 1
+fi
+echo "deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"

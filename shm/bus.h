@@ -1,0 +1,146 @@
+/*
+ * bus.h - rtrig's shared-memory bus: one single-writer broadcast ring per
+ * channel, any number of read-only readers, liveness by heartbeat and lock.
+ *
+ * A channel is one POSIX shared-memory object named "/<instance>.<channel>".
+ * Its writer creates it mode 0640 (group optional), holds an OFD write lock on
+ * it for its whole life, and publishes fixed-size records into a ring of
+ * 2^n slots. Readers open it O_RDONLY, map it PROT_READ, keep their own
+ * cursor and never disturb the writer: the writer never waits for anyone.
+ *
+ * Contracts
+ *  - Every record begins with struct bus_rec_head; its size is a multiple of
+ *    8 bytes. bus_writer_publish() fills seq and epoch; the caller fills t_ns
+ *    with the CLOCK_MONOTONIC time of the sample (now or just before): it also
+ *    refreshes the heartbeat.
+ *  - Sequence numbers start at 0 for a new segment and continue across writer
+ *    restarts; each restart increments the epoch.
+ *  - bus_writer_publish(), bus_writer_heartbeat(), bus_reader_next(),
+ *    bus_reader_latest(), bus_reader_heartbeat_ns() and bus_reader_stale() are
+ *    real-time safe: no system call, no allocation, bounded time.
+ *    bus_reader_writer_alive() makes one system call (for supervisors).
+ *  - Handles are not thread-safe: one thread per handle.
+ *  - Failing calls return NULL or a negative errno and leave a message naming
+ *    the segment, the reason and the fix in bus_errmsg() (per thread).
+ */
+#ifndef RTRIG_SHM_BUS_H
+#define RTRIG_SHM_BUS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <sys/types.h>
+
+#define BUS_ABI_VERSION 1u
+#define BUS_NAME_MAX 64 /* bytes of "/<instance>.<channel>" with its NUL */
+#define BUS_DEFAULT_INSTANCE "rtrig"
+#define BUS_DEFAULT_CAPACITY 1024u
+
+/* First member of every record. 24 bytes. */
+struct bus_rec_head {
+	uint64_t seq;   /* writer's sequence number (set by publish) */
+	int64_t t_ns;   /* CLOCK_MONOTONIC sample time, ns (set by the caller) */
+	uint32_t epoch; /* writer epoch (set by publish) */
+	uint32_t pad0;  /* zero */
+};
+
+struct bus_writer;
+struct bus_reader;
+
+struct bus_writer_opts {
+	uint32_t capacity; /* slots, a power of two >= 2; 0 = BUS_DEFAULT_CAPACITY */
+	gid_t gid;         /* group of the segment; (gid_t)-1 = leave as created */
+};
+
+/*
+ * Creates the channel, or reopens it after a writer restart: refuses (EBUSY)
+ * while another live writer holds it, bumps the epoch, continues the
+ * sequence. A segment left by a writer of another record layout or capacity
+ * is replaced (readers of the old one see it dead and reattach).
+ * record_type identifies the record layout (see channels.h); record_size
+ * is sizeof the record.
+ */
+struct bus_writer *bus_writer_open(const char *instance, const char *channel,
+				   uint32_t record_type, uint32_t record_size,
+				   const struct bus_writer_opts *opts);
+
+/* Publishes one record (record_size bytes); returns its sequence number. */
+uint64_t bus_writer_publish(struct bus_writer *w, void *rec);
+
+/* Refreshes the heartbeat without data (call at least every heartbeat period). */
+void bus_writer_heartbeat(struct bus_writer *w, int64_t now_ns);
+
+uint32_t bus_writer_epoch(const struct bus_writer *w);
+uint64_t bus_writer_head(const struct bus_writer *w); /* next sequence number */
+const char *bus_writer_name(const struct bus_writer *w);
+
+/* Unmaps and drops the lock; the segment stays (readers keep the last data). */
+void bus_writer_close(struct bus_writer *w);
+
+enum bus_reader_start {
+	BUS_FROM_HEAD = 0,   /* read records published after attach */
+	BUS_FROM_OLDEST = 1, /* read everything the ring still holds */
+};
+
+/*
+ * Attaches read-only and validates the header (magic, ABI, record type and
+ * size, capacity, clock). Fails with ENOENT when no writer created it yet,
+ * EAGAIN while its writer is still initialising it, EPROTO on a layout
+ * mismatch, EPERM if the segment is writable by group or others.
+ */
+struct bus_reader *bus_reader_open(const char *instance, const char *channel,
+				   uint32_t record_type, uint32_t record_size,
+				   enum bus_reader_start start);
+
+/*
+ * Copies the next record after the cursor into rec. Returns 1 on a record,
+ * 0 when there is none yet (caught up, or the slot is being written: retried
+ * a bounded number of times, so a writer that died mid-write never hangs
+ * the reader). *lost (may be NULL) receives the number of records skipped
+ * because the writer lapped this reader since the previous call; the count
+ * is exact: received + lost equals the writer's progress.
+ */
+int bus_reader_next(struct bus_reader *r, void *rec, uint64_t *lost);
+
+/* Copies the newest complete record. Returns 1, or 0 when there is none. */
+int bus_reader_latest(struct bus_reader *r, void *rec);
+
+/* Heartbeat (CLOCK_MONOTONIC ns) last written by the writer. */
+int64_t bus_reader_heartbeat_ns(const struct bus_reader *r);
+
+/* True when the heartbeat is older than window_ns at now_ns. */
+bool bus_reader_stale(const struct bus_reader *r, int64_t now_ns, int64_t window_ns);
+
+/* 1 when a writer holds the channel's lock, 0 when none, negative errno. */
+int bus_reader_writer_alive(const struct bus_reader *r);
+
+/* Identity of the writer that last opened the segment. */
+uint32_t bus_reader_epoch(const struct bus_reader *r);
+pid_t bus_reader_writer_pid(const struct bus_reader *r);
+int64_t bus_reader_writer_start_ns(const struct bus_reader *r); /* monotonic */
+uint64_t bus_reader_head(const struct bus_reader *r); /* writer's next seq */
+uint64_t bus_reader_cursor(const struct bus_reader *r); /* our next seq */
+uint32_t bus_reader_capacity(const struct bus_reader *r);
+const char *bus_reader_name(const struct bus_reader *r);
+
+/*
+ * True when the name now refers to another segment than the one mapped
+ * (the writer replaced it): close and open again. One system call.
+ */
+bool bus_reader_replaced(const struct bus_reader *r);
+
+void bus_reader_close(struct bus_reader *r);
+
+/* Removes the channel's name (tests, cleanup). 0, or negative errno. */
+int bus_unlink(const char *instance, const char *channel);
+
+/* Formats "/<instance>.<channel>"; 0, or -EINVAL on a bad or long name. */
+int bus_format_name(char out[BUS_NAME_MAX], const char *instance, const char *channel);
+
+/* CLOCK_MONOTONIC now, ns. */
+int64_t bus_now_ns(void);
+
+/* Message of this thread's last failed bus call. */
+const char *bus_errmsg(void);
+
+#endif

@@ -1,0 +1,158 @@
+/*
+ * testutil.c - see testutil.h.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "tests/testutil.h"
+
+static uint64_t mix(uint64_t x)
+{
+	x ^= x >> 33;
+	x *= 0xff51afd7ed558ccdull;
+	x ^= x >> 33;
+	x *= 0xc4ceb9fe1a85ec53ull;
+	x ^= x >> 33;
+	return x;
+}
+
+static uint64_t rec_sum(const struct tu_rec *r)
+{
+	uint64_t s = mix((uint64_t)r->h.t_ns) ^ mix(r->value + 1);
+	for (int i = 0; i < 3; i++)
+		s = mix(s ^ r->payload[i]);
+	return s;
+}
+
+void tu_rec_fill(struct tu_rec *r, uint64_t value, int64_t t_ns)
+{
+	memset(r, 0, sizeof *r);
+	r->h.t_ns = t_ns;
+	r->value = value;
+	for (int i = 0; i < 3; i++)
+		r->payload[i] = mix(value * 3 + (uint64_t)i);
+	r->sum = rec_sum(r);
+}
+
+int tu_rec_valid(const struct tu_rec *r)
+{
+	for (int i = 0; i < 3; i++)
+		if (r->payload[i] != mix(r->value * 3 + (uint64_t)i))
+			return 0;
+	return r->sum == rec_sum(r);
+}
+
+#define MAX_CLEANUP 64
+static struct {
+	char instance[32];
+	char channel[32];
+} cleanup[MAX_CLEANUP];
+static int ncleanup;
+static pid_t cleanup_owner;
+
+static void do_cleanup(void)
+{
+	if (getpid() != cleanup_owner)
+		return; /* children leave the channels to the test process */
+	for (int i = 0; i < ncleanup; i++)
+		bus_unlink(cleanup[i].instance, cleanup[i].channel);
+}
+
+void tu_cleanup_channel(const char *instance, const char *channel)
+{
+	for (int i = 0; i < ncleanup; i++)
+		if (!strcmp(cleanup[i].instance, instance) && !strcmp(cleanup[i].channel, channel))
+			return;
+	if (ncleanup == MAX_CLEANUP)
+		return;
+	if (ncleanup == 0) {
+		cleanup_owner = getpid();
+		atexit(do_cleanup);
+	}
+	snprintf(cleanup[ncleanup].instance, sizeof cleanup[0].instance, "%s", instance);
+	snprintf(cleanup[ncleanup].channel, sizeof cleanup[0].channel, "%s", channel);
+	ncleanup++;
+}
+
+const char *tu_instance(const char *tag)
+{
+	static char buf[8][32];
+	static int next;
+	char *b = buf[next++ % 8];
+	snprintf(b, sizeof buf[0], "t%dx%s", (int)getpid(), tag);
+	return b;
+}
+
+void tu_filter_from_env(void)
+{
+	const char *f = getenv("TEST_FILTER");
+	if (f && *f)
+		cmocka_set_test_filter(f);
+}
+
+void tu_sleep_ms(long ms)
+{
+	struct timespec ts = { .tv_sec = ms / 1000, .tv_nsec = (ms % 1000) * 1000000L };
+	while (nanosleep(&ts, &ts) < 0 && errno == EINTR) {
+	}
+}
+
+int tu_wait_child(pid_t pid, int timeout_ms)
+{
+	for (int waited = 0;; waited++) {
+		int status;
+		pid_t rc = waitpid(pid, &status, WNOHANG);
+		if (rc == pid)
+			return status;
+		if (rc < 0) {
+			fprintf(stderr, "tu_wait_child: waitpid(%d): %s\n", (int)pid, strerror(errno));
+			return -1;
+		}
+		if (waited >= timeout_ms) {
+			fprintf(stderr, "tu_wait_child: pid %d still running after %d ms: killed\n",
+				(int)pid, timeout_ms);
+			kill(pid, SIGKILL);
+			waitpid(pid, &status, 0);
+			return -1;
+		}
+		tu_sleep_ms(1);
+	}
+}
+
+void tu_write_all(int fd, const void *buf, size_t n)
+{
+	const char *p = buf;
+	while (n) {
+		ssize_t w = write(fd, p, n);
+		if (w < 0 && errno == EINTR)
+			continue;
+		if (w <= 0) {
+			fprintf(stderr, "tu_write_all: %s\n", strerror(errno));
+			abort();
+		}
+		p += w;
+		n -= (size_t)w;
+	}
+}
+
+void tu_read_all(int fd, void *buf, size_t n)
+{
+	char *p = buf;
+	while (n) {
+		ssize_t r = read(fd, p, n);
+		if (r < 0 && errno == EINTR)
+			continue;
+		if (r <= 0) {
+			fprintf(stderr, "tu_read_all: %s\n", r == 0 ? "end of file" : strerror(errno));
+			abort();
+		}
+		p += r;
+		n -= (size_t)r;
+	}
+}

@@ -1,0 +1,52 @@
+/*
+ * testutil.h - helpers shared by rtrig's cmocka tests: unique bus instances
+ * (so tests run side by side), a checksummed test record, child processes
+ * with deadlines, and the TEST_FILTER environment variable.
+ */
+#ifndef RTRIG_TESTS_TESTUTIL_H
+#define RTRIG_TESTS_TESTUTIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h> /* cmocka needs these three first */
+#include <sys/types.h>
+#include <cmocka.h>
+
+#include "shm/bus.h"
+
+#define TU_REC_TYPE 0x7e570001u
+
+/* 64 bytes: head (24) + 4 payload words + checksum. */
+struct tu_rec {
+	struct bus_rec_head h;
+	uint64_t value;
+	uint64_t payload[3];
+	uint64_t sum;
+};
+
+/* Fills value and payload from `value`; the checksum covers them and t_ns. */
+void tu_rec_fill(struct tu_rec *r, uint64_t value, int64_t t_ns);
+/* True when the checksum matches and the payload derives from value. */
+int tu_rec_valid(const struct tu_rec *r);
+
+/* "t<pid>x<tag>": an instance of our own; removes its channels at exit. */
+const char *tu_instance(const char *tag);
+/* Remember a channel of the instance for removal at exit. */
+void tu_cleanup_channel(const char *instance, const char *channel);
+
+/* Applies TEST_FILTER (a cmocka glob) if set. */
+void tu_filter_from_env(void);
+
+/* Waits for pid up to timeout_ms; kills it (SIGKILL) when late. Returns the
+ * wait status, or -1 on timeout (after the kill). */
+int tu_wait_child(pid_t pid, int timeout_ms);
+
+/* Sleeps for ms milliseconds (restarting on signals). */
+void tu_sleep_ms(long ms);
+
+/* Writes / reads exactly n bytes on a pipe; asserts on failure. */
+void tu_write_all(int fd, const void *buf, size_t n);
+void tu_read_all(int fd, void *buf, size_t n);
+
+#endif
