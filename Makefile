@@ -63,17 +63,24 @@ $(OBJ)/%.o: %.c
 	$(say) CC $@
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
-# A test program: $(call test_prog,NAME,SOURCES,LIBRARIES,EXTRA_LDLIBS)
+# A test program: $(call test_prog,NAME,SOURCES,LIBRARIES,EXTRA_LDLIBS);
+# every test links tests/testutil.o and the bus (which testutil uses).
 define test_prog
 TESTS_BUILT += $(TESTBIN)/$(1)
-$(TESTBIN)/$(1): $(patsubst %.c,$(OBJ)/%.o,$(2)) $(OBJ)/tests/testutil.o $(3)
+$(TESTBIN)/$(1): $(patsubst %.c,$(OBJ)/%.o,$(2)) $(OBJ)/tests/testutil.o $(3) $(LIB)/libbus.a
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
 	$$(Q)$$(CC) $$(LDFLAGS) $$^ -o $$@ $$(CMOCKA_LIBS) $(4)
 endef
 
-include shm/module.mk
-include tests/module.mk
+# Every module's fragments (*.mk), by layer so that a fragment can name the
+# libraries of the layers before it: bus, runtime and control, drivers,
+# tools, tests.
+include $(sort $(wildcard shm/*.mk))
+include $(sort $(wildcard rtloop/*.mk))
+include $(sort $(wildcard drivers/*/*.mk))
+include $(sort $(wildcard tools/*/*.mk))
+include $(sort $(wildcard tests/*.mk tests/*/*.mk))
 
 .PHONY: all deps check tsan check-tsan run-tests bench-bus clean
 all: $(LIBS) $(BINS) $(TESTS_BUILT)

@@ -8,6 +8,7 @@ pkgs=(
 	gcc make pkg-config   # the build
 	libcmocka-dev         # unit and integration tests
 	libck-dev             # ck_ring: the baseline of make bench-bus
+	libinih-dev           # INI configuration files
 )
 
 missing=()
