@@ -36,6 +36,7 @@ struct loader {
 	const char *path;
 	FILE *f;
 	int line;
+	int err_line; /* line being read when the first error was found */
 	int nkeys_seen;
 	bool failed;
 	char *err;
@@ -52,6 +53,7 @@ static void failf(struct loader *L, const char *fmt, ...)
 	if (L->failed)
 		return;
 	L->failed = true;
+	L->err_line = L->line;
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(L->err, CFG_ERR_MAX, fmt, ap);
@@ -349,12 +351,14 @@ int cfg_load(const char *path, const struct cfg_schema *schemas, size_t nschemas
 			if (ferror(L.f))
 				failf(&L, "%s: read error: %s", path, strerror(errno));
 			fclose(L.f);
-			if (rc > 0)
+			if (rc > 0 && (!L.failed || rc < L.err_line)) {
+				L.failed = false; /* an earlier syntax error explains the rest */
 				failf(&L, "%s:%d: syntax error: expected [section], key = value, or a "
 					  "comment (; or #)",
 				      path, rc);
-			else if (rc < 0)
+			} else if (rc < 0) {
 				failf(&L, "%s: cannot parse (inih error %d)", path, rc);
+			}
 			if (!L.failed && L.nkeys_seen == 0)
 				failf(&L, "%s: no keys at all: empty or wrong file (see config/sim.ini)",
 				      path);
