@@ -4,3 +4,9 @@
 $(eval $(call test_prog,test_bus_ring,tests/shm/test_bus_ring.c,$(LIBBUS)))
 
 TESTS += test_bus_ring
+$(eval $(call test_prog,test_bus_procs,tests/shm/test_bus_procs.c,$(LIBBUS)))
+$(eval $(call test_prog,test_bus_crash,tests/shm/test_bus_crash.c,$(LIBBUS_HOOKS)))
+TESTS += test_bus_procs test_bus_crash
+$(OBJ)/tests/shm/test_bus_crash.o: CPPFLAGS += -DBUS_TEST_HOOKS
+$(eval $(call test_prog,test_bus_perm,tests/shm/test_bus_perm.c,$(LIBBUS)))
+TESTS += test_bus_perm
