@@ -42,6 +42,8 @@ CFLAGS := -std=gnu11 -O2 -g -pthread -fno-common $(WARN) $(SANFLAGS)
 LDFLAGS := -pthread $(SANFLAGS)
 CMOCKA_LIBS := -lcmocka
 
+comma := ,
+
 # filled by the module fragments
 LIBS :=
 BINS :=
