@@ -9,7 +9,7 @@
 #   make bench-bus       bus latency/throughput against ck_ring and the hardware floor
 #   make deps            install (root) or print the missing Debian packages
 #
-# Modules add themselves through their module.mk fragment: objects go to
+# Modules add themselves through their own *.mk fragments: objects go to
 # $(OBJ), libraries to $(LIB), programs to $(BIN), tests to $(TESTBIN).
 
 .DEFAULT_GOAL := all

@@ -10,9 +10,11 @@
  *
  * Contracts
  *  - Every record begins with struct bus_rec_head; its size is a multiple of
- *    8 bytes. bus_writer_publish() fills seq and epoch; the caller fills t_ns
- *    with the CLOCK_MONOTONIC time of the sample (now or just before): it also
- *    refreshes the heartbeat.
+ *    8 bytes. The caller fills t_ns (CLOCK_MONOTONIC time of the sample);
+ *    bus_writer_publish() sets seq and epoch in the published copy.
+ *  - The heartbeat is the writer's "now": every publish refreshes it, and a
+ *    writer with nothing to publish calls bus_writer_heartbeat() at least
+ *    every heartbeat period.
  *  - Sequence numbers start at 0 for a new segment and continue across writer
  *    restarts; each restart increments the epoch.
  *  - bus_writer_publish(), bus_writer_heartbeat(), bus_reader_next(),
@@ -20,8 +22,10 @@
  *    real-time safe: no system call, no allocation, bounded time.
  *    bus_reader_writer_alive() makes one system call (for supervisors).
  *  - Handles are not thread-safe: one thread per handle.
- *  - Failing calls return NULL or a negative errno and leave a message naming
- *    the segment, the reason and the fix in bus_errmsg() (per thread).
+ *  - Failing calls return NULL (with errno set) or a negative errno, and
+ *    leave a message naming the segment, the reason and the fix in
+ *    bus_errmsg() (per thread).
+ *  - Record type ids are allocated in shm/bus_types.h.
  */
 #ifndef RTRIG_SHM_BUS_H
 #define RTRIG_SHM_BUS_H
@@ -57,15 +61,19 @@ struct bus_writer_opts {
  * while another live writer holds it, bumps the epoch, continues the
  * sequence. A segment left by a writer of another record layout or capacity
  * is replaced (readers of the old one see it dead and reattach).
- * record_type identifies the record layout (see channels.h); record_size
+ * record_type identifies the record layout (shm/bus_types.h); record_size
  * is sizeof the record.
  */
 struct bus_writer *bus_writer_open(const char *instance, const char *channel,
 				   uint32_t record_type, uint32_t record_size,
 				   const struct bus_writer_opts *opts);
 
-/* Publishes one record (record_size bytes); returns its sequence number. */
-uint64_t bus_writer_publish(struct bus_writer *w, void *rec);
+/*
+ * Publishes one record (record_size bytes, left unchanged) and refreshes the
+ * heartbeat with now_ns (CLOCK_MONOTONIC). Returns the record's sequence
+ * number. Never waits.
+ */
+uint64_t bus_writer_publish(struct bus_writer *w, const void *rec, int64_t now_ns);
 
 /* Refreshes the heartbeat without data (call at least every heartbeat period). */
 void bus_writer_heartbeat(struct bus_writer *w, int64_t now_ns);

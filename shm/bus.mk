@@ -1,4 +1,4 @@
-# shm/module.mk - the bus library, and a variant with test hooks compiled in
+# shm/bus.mk - the bus library, and a variant with test hooks compiled in
 # (BUS_TEST_HOOKS: lets crash tests park a writer inside publish).
 
 BUS_SRC := shm/bus_common.c shm/bus_writer.c shm/bus_reader.c

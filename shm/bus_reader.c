@@ -115,10 +115,14 @@ struct bus_reader *bus_reader_open(const char *instance, const char *channel,
 	reader_init(r, p, (size_t)st.st_size, start);
 	return r;
 
-fail_map:
+fail_map:;
+	int err = errno; /* set by bus_fail(); cleanup must not clobber it */
 	munmap(p, (size_t)st.st_size);
+	errno = err;
 fail_fd:
+	err = errno;
 	close(fd);
+	errno = err;
 	return NULL;
 }
 

@@ -33,7 +33,6 @@ struct bus_writer {
 	uint32_t words;
 	uint32_t epoch;
 	uint64_t head;
-	int64_t last_heartbeat_ns;
 	char name[BUS_NAME_MAX];
 };
 
@@ -112,6 +111,7 @@ static int open_locked(const char *name, gid_t gid, int excl)
 	return fd;
 fail:
 	close(fd);
+	errno = -rc;
 	return rc;
 }
 
@@ -253,33 +253,43 @@ struct bus_writer *bus_writer_open(const char *instance, const char *channel,
 	bus_writer_heartbeat(w, now);
 	return w;
 
-fail_fd:
+fail_fd:;
+	int err = errno; /* set by bus_fail(); cleanup must not clobber it */
 	if (w->hdr)
 		munmap(w->hdr, w->len);
 	if (w->fd >= 0)
 		close(w->fd);
+	errno = err;
 fail:
 	free(w);
 	return NULL;
 }
 
-uint64_t bus_writer_publish(struct bus_writer *w, void *rec)
+uint64_t bus_writer_publish(struct bus_writer *w, const void *rec, int64_t now_ns)
 {
 	const uint64_t s = w->head;
-	struct bus_rec_head *rh = rec;
-	rh->seq = s;
-	rh->epoch = w->epoch;
-	rh->pad0 = 0;
+	/* The slot's copy of the record head carries our seq and epoch; the
+	 * caller's record is left as it was. */
+	struct bus_rec_head head;
+	memcpy(&head, rec, sizeof head);
+	head.seq = s;
+	head.epoch = w->epoch;
+	head.pad0 = 0;
+	uint64_t hw[sizeof head / 8];
+	memcpy(hw, &head, sizeof head);
+	const char *src = rec;
 	struct bus_slot *sl = bus_slot_at(w->hdr, w->slot_size, s & w->mask);
 
 	/* W1: mark the slot in progress. Ordered before the data by W2's
 	 * release stores (a reader that sees any new word then sees this at
 	 * its R3 re-check). */
 	atomic_store_explicit(&sl->seq, 2 * s + 1, memory_order_relaxed);
-	const char *src = rec;
 	for (uint32_t i = 0; i < w->words; i++) {
 		uint64_t v;
-		memcpy(&v, src + 8u * i, sizeof v);
+		if (i < sizeof hw / 8)
+			v = hw[i];
+		else
+			memcpy(&v, src + 8u * i, sizeof v);
 		/* W2: pairs with the reader's R2 acquire loads of the words. */
 		atomic_store_explicit(&sl->words[i], v, memory_order_release);
 #ifdef BUS_TEST_HOOKS
@@ -290,8 +300,7 @@ uint64_t bus_writer_publish(struct bus_writer *w, void *rec)
 	/* W3: mark complete. Pairs with the reader's R1 acquire load: a reader
 	 * that sees 2s + 2 sees every word of record s. */
 	atomic_store_explicit(&sl->seq, 2 * s + 2, memory_order_release);
-	if (rh->t_ns > w->last_heartbeat_ns)
-		bus_writer_heartbeat(w, rh->t_ns);
+	bus_writer_heartbeat(w, now_ns);
 	/* W4: advance head. Pairs with the acquire loads of head in
 	 * bus_reader_latest() and the lap resync in bus_reader_next(). */
 	atomic_store_explicit(&w->hdr->head, s + 1, memory_order_release);
@@ -301,7 +310,6 @@ uint64_t bus_writer_publish(struct bus_writer *w, void *rec)
 
 void bus_writer_heartbeat(struct bus_writer *w, int64_t now_ns)
 {
-	w->last_heartbeat_ns = now_ns;
 	/* A value, not a synchronisation point: relaxed. */
 	atomic_store_explicit(&w->hdr->heartbeat_ns, now_ns, memory_order_relaxed);
 }

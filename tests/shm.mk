@@ -1,4 +1,4 @@
-# tests/module.mk - test programs (cmocka) and benchmarks.
+# tests/shm.mk - the bus tests (cmocka).
 # TESTS run in `make check` (and SAN=1); TSAN_TESTS run in `make tsan`.
 
 $(eval $(call test_prog,test_bus_ring,tests/shm/test_bus_ring.c,$(LIBBUS)))

@@ -14,8 +14,9 @@
 #include <cmocka.h>
 
 #include "shm/bus.h"
+#include "shm/bus_types.h"
 
-#define TU_REC_TYPE 0x7e570001u
+#define TU_REC_TYPE BUS_TYPE_TEST
 
 /* 64 bytes: head (24) + 4 payload words + checksum. */
 struct tu_rec {

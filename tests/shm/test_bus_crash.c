@@ -63,7 +63,7 @@ static int writer_main(uint64_t count, int ready_fd, int park)
 	for (uint64_t i = 0; count == 0 || i < count; i++) {
 		uint64_t seq = bus_writer_head(w);
 		tu_rec_fill(&rec, seq * 7, bus_now_ns());
-		bus_writer_publish(w, &rec);
+		bus_writer_publish(w, &rec, rec.h.t_ns);
 	}
 	bus_writer_close(w);
 	return 0;

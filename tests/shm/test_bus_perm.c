@@ -34,7 +34,7 @@ static void test_reader_writing_its_mapping_dies_with_sigsegv(void **state)
 	struct bus_writer *w = open_writer(inst);
 	struct tu_rec rec;
 	tu_rec_fill(&rec, 0, bus_now_ns());
-	bus_writer_publish(w, &rec);
+	bus_writer_publish(w, &rec, rec.h.t_ns);
 	pid_t pid = fork();
 	assert_true(pid >= 0);
 	if (pid == 0) {

@@ -82,7 +82,7 @@ static int writer_main(const char *inst, int go_fd)
 		if (i >= NRECORDS / 2 && i % 64 == 0)
 			sched_yield();
 		tu_rec_fill(&rec, i * 7, bus_now_ns());
-		bus_writer_publish(w, &rec);
+		bus_writer_publish(w, &rec, rec.h.t_ns);
 	}
 	bus_writer_close(w);
 	return 0;

@@ -41,7 +41,7 @@ static void publish(struct bus_writer *w, uint64_t value)
 {
 	struct tu_rec rec;
 	tu_rec_fill(&rec, value, bus_now_ns());
-	bus_writer_publish(w, &rec);
+	bus_writer_publish(w, &rec, rec.h.t_ns);
 }
 
 static void expect_next(struct bus_reader *r, uint64_t seq, uint64_t lost_expected)
@@ -79,6 +79,20 @@ static void test_publish_then_next_in_order(void **state)
 	assert_int_equal(bus_reader_latest(r, &rec), 1);
 	assert_int_equal(rec.h.seq, 2);
 	assert_int_equal(rec.h.epoch, 1);
+	/* publish returns the sequence number and leaves the caller's record
+	 * alone: seq and epoch are set in the published copy only */
+	struct tu_rec mine, copy;
+	tu_rec_fill(&mine, 7 * 3, 1234);
+	mine.h.seq = 999;
+	mine.h.epoch = 77;
+	copy = mine;
+	assert_int_equal(bus_writer_publish(w, &mine, 1234), 3);
+	assert_memory_equal(&mine, &copy, sizeof mine);
+	assert_int_equal(bus_reader_next(r, &rec, NULL), 1);
+	assert_int_equal(rec.h.seq, 3);
+	assert_int_equal(rec.h.epoch, 1);
+	assert_int_equal(rec.h.t_ns, 1234);
+	assert_int_equal(rec.value, 21);
 	bus_reader_close(r);
 	bus_writer_close(w);
 }
@@ -185,10 +199,10 @@ static void test_heartbeat_staleness_and_death(void **state)
 	assert_int_equal(bus_reader_heartbeat_ns(r), t);
 	assert_false(bus_reader_stale(r, t + 3000000, 3000000));
 	assert_true(bus_reader_stale(r, t + 3000001, 3000000));
-	/* publishing refreshes the heartbeat from the sample time */
+	/* publishing refreshes the heartbeat with the writer's now */
 	struct tu_rec rec;
-	tu_rec_fill(&rec, 0, t + 5000000);
-	bus_writer_publish(w, &rec);
+	tu_rec_fill(&rec, 0, t);
+	bus_writer_publish(w, &rec, t + 5000000);
 	assert_int_equal(bus_reader_heartbeat_ns(r), t + 5000000);
 	assert_int_equal(bus_reader_writer_alive(r), 1);
 	assert_int_equal(bus_reader_writer_pid(r), getpid());

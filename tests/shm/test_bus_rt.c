@@ -73,7 +73,7 @@ static void child(const char *inst, int fd)
 	/* from here on any other system call is fatal */
 	for (uint64_t i = 0; i < 100000; i++) {
 		tu_rec_fill(&rec, i, t + (int64_t)i);
-		bus_writer_publish(w, &rec);
+		bus_writer_publish(w, &rec, rec.h.t_ns);
 		if (i % 3 == 0)
 			bus_writer_heartbeat(w, t + (int64_t)i);
 		uint64_t lost;

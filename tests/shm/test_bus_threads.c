@@ -18,6 +18,7 @@
 
 static struct bus_writer *w;
 static atomic_int writer_done;
+static pthread_barrier_t attached; /* readers attach before the first publish */
 
 struct result {
 	uint64_t received, lost, bad;
@@ -26,10 +27,11 @@ struct result {
 static void *writer_thread(void *arg)
 {
 	(void)arg;
+	pthread_barrier_wait(&attached);
 	struct tu_rec rec;
 	for (uint64_t i = 0; i < NREC; i++) {
 		tu_rec_fill(&rec, i * 7, (int64_t)i + 1);
-		bus_writer_publish(w, &rec);
+		bus_writer_publish(w, &rec, rec.h.t_ns);
 	}
 	atomic_store(&writer_done, 1);
 	return NULL;
@@ -49,11 +51,13 @@ static void *reader_thread(void *arg)
 {
 	struct result *res = arg;
 	struct bus_reader *r = wrap();
+	pthread_barrier_wait(&attached);
 	if (!r) {
 		res->bad = 1;
 		return NULL;
 	}
-	uint64_t expect = 0;
+	uint64_t expect = 0, polls = 0;
+	int64_t deadline = bus_now_ns() + 300 * 1000000000ll;
 	struct tu_rec rec;
 	while (res->received + res->lost < NREC) {
 		uint64_t lost;
@@ -65,6 +69,12 @@ static void *reader_thread(void *arg)
 			if (!tu_rec_valid(&rec) || rec.h.seq != expect || rec.value != rec.h.seq * 7)
 				res->bad++;
 			expect = rec.h.seq + 1;
+		} else if ((++polls & 0xffff) == 0 && bus_now_ns() > deadline) {
+			fprintf(stderr, "reader: stuck at cursor %llu with %llu received + %llu lost\n",
+				(unsigned long long)bus_reader_cursor(r),
+				(unsigned long long)res->received, (unsigned long long)res->lost);
+			res->bad++;
+			break;
 		}
 	}
 	bus_reader_close(r);
@@ -75,6 +85,7 @@ static void *latest_thread(void *arg)
 {
 	struct result *res = arg;
 	struct bus_reader *r = wrap();
+	pthread_barrier_wait(&attached);
 	if (!r) {
 		res->bad = 1;
 		return NULL;
@@ -103,6 +114,7 @@ static void test_writer_and_readers_in_threads(void **state)
 	assert_non_null(w);
 	pthread_t rt[NREADERS], lt, wt;
 	struct result res[NREADERS + 1] = { 0 };
+	assert_int_equal(pthread_barrier_init(&attached, NULL, NREADERS + 2), 0);
 	for (int i = 0; i < NREADERS; i++)
 		assert_int_equal(pthread_create(&rt[i], NULL, reader_thread, &res[i]), 0);
 	assert_int_equal(pthread_create(&lt, NULL, latest_thread, &res[NREADERS]), 0);
@@ -118,6 +130,7 @@ static void test_writer_and_readers_in_threads(void **state)
 		assert_int_equal(res[i].received + res[i].lost, NREC);
 	}
 	assert_int_equal(res[NREADERS].bad, 0);
+	assert_int_equal(pthread_barrier_destroy(&attached), 0);
 	bus_writer_close(w);
 }
 
