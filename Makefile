@@ -85,7 +85,7 @@ include $(sort $(wildcard tools/*/*.mk))
 include $(sort $(wildcard tests/*.mk tests/*/*.mk))
 
 .PHONY: all deps check tsan check-tsan run-tests bench-bus clean
-all: $(LIBS) $(BINS) $(TESTS_BUILT)
+all: $(LIBS) $(BINS) $(TESTS_BUILT) $(BENCHES)
 
 deps:
 	@bash mk/deps.sh
