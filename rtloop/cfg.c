@@ -371,6 +371,19 @@ int cfg_load(const char *path, const struct cfg_schema *schemas, size_t nschemas
 	return L.failed ? -1 : 0;
 }
 
+int cfg_apply(const struct cfg_schema *schemas, size_t nschemas, const char *const *overrides,
+	      size_t nover, char err[CFG_ERR_MAX])
+{
+	struct loader L = { .err = err, .schemas = schemas, .nschemas = nschemas };
+	err[0] = '\0';
+	if (build_entries(&L, schemas, nschemas) < 0)
+		return -1;
+	for (size_t i = 0; i < nover && !L.failed; i++)
+		apply_override(&L, overrides[i]);
+	free(L.e);
+	return L.failed ? -1 : 0;
+}
+
 int cfg_defaults(const struct cfg_schema *schemas, size_t nschemas, char err[CFG_ERR_MAX])
 {
 	struct loader L = { .err = err, .schemas = schemas, .nschemas = nschemas };

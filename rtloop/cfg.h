@@ -62,6 +62,11 @@ struct cfg_schema {
 int cfg_load(const char *path, const struct cfg_schema *schemas, size_t nschemas,
 	     const char *const *overrides, size_t nover, char err[CFG_ERR_MAX]);
 
+/* Applies only "section.key=value" changes to targets already loaded (live
+ * parameter changes): same checks and messages as --set. 0 or -1. */
+int cfg_apply(const struct cfg_schema *schemas, size_t nschemas, const char *const *overrides,
+	      size_t nover, char err[CFG_ERR_MAX]);
+
 /* Applies only the defaults (tests, offline tools). 0 or -1 as above. */
 int cfg_defaults(const struct cfg_schema *schemas, size_t nschemas, char err[CFG_ERR_MAX]);
 

@@ -195,6 +195,20 @@ static void test_write_then_load_round_trips(void **state)
 	assert_memory_equal(&before, &d, sizeof d);
 }
 
+static void test_apply_changes_only_what_it_names(void **state)
+{
+	(void)state;
+	assert_int_equal(load_text(OK_DEVICE "[telemetry]\nbits = 10\n", NULL, 0), 0);
+	const char *ch[] = { "safety.wob_max_n=99" };
+	assert_int_equal(cfg_apply(&schema, 1, ch, 1, err), 0);
+	assert_true(d.wob_max_n == 99);
+	assert_int_equal(d.bits, 10); /* the file's value stays: no defaults applied */
+	assert_string_equal(d.device, "/dev/ttyUSB0");
+	const char *bad[] = { "telemetry.bits=99" };
+	assert_int_equal(cfg_apply(&schema, 1, bad, 1, err), -1);
+	assert_string_equal(err, "--set telemetry.bits: expected an integer in 1..16, got \"99\"");
+}
+
 static void test_defaults_only(void **state)
 {
 	(void)state;
@@ -221,6 +235,7 @@ int main(void)
 		cmocka_unit_test(test_binary_long_and_empty_files),
 		cmocka_unit_test(test_bad_overrides),
 		cmocka_unit_test(test_write_then_load_round_trips),
+		cmocka_unit_test(test_apply_changes_only_what_it_names),
 		cmocka_unit_test(test_defaults_only),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
