@@ -9,6 +9,8 @@ pkgs=(
 	libcmocka-dev         # unit and integration tests
 	libck-dev             # ck_ring: the baseline of make bench-bus
 	libinih-dev           # INI configuration files
+	libgsl-dev            # polynomial roots, root finding, least squares (rigtune, rigfit)
+	gnuplot-nox           # PNG plots (rigtune, rigfit)
 )
 
 missing=()

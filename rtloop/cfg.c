@@ -283,6 +283,21 @@ static int build_entries(struct loader *L, const struct cfg_schema *s, size_t ns
 	for (size_t i = 0; i < ns; i++)
 		for (size_t j = 0; j < s[i].nkeys; j++)
 			L->e[L->ne++] = (struct entry){ .k = &s[i].keys[j], .target = s[i].target };
+	/* A key declared by several modules (e.g. the [rig] mechanics, read by
+	 * the plant and the controller) must mean the same thing in each. */
+	for (size_t i = 0; i < L->ne; i++)
+		for (size_t j = 0; j < i; j++) {
+			const struct cfg_key *a = L->e[i].k, *b = L->e[j].k;
+			if (strcmp(a->section, b->section) || strcmp(a->key, b->key))
+				continue;
+			if (a->type != b->type || a->min != b->min || a->max != b->max ||
+			    (!a->def) != (!b->def) || (a->def && strcmp(a->def, b->def))) {
+				failf(L, "schema conflict: %s.%s is declared twice with different "
+					 "type, range or default (a bug in the program)",
+				      a->section, a->key);
+				return -1;
+			}
+		}
 	return 0;
 }
 
@@ -429,12 +444,26 @@ static void write_value(FILE *out, const struct cfg_key *k, const void *target)
 	}
 }
 
+/* True when an earlier row of the schemas declares the same section.key. */
+static bool declared_before(const struct cfg_schema *schemas, size_t si, size_t kj)
+{
+	const struct cfg_key *k = &schemas[si].keys[kj];
+	for (size_t i = 0; i <= si; i++)
+		for (size_t j = 0; j < (i == si ? kj : schemas[i].nkeys); j++)
+			if (!strcmp(schemas[i].keys[j].section, k->section) &&
+			    !strcmp(schemas[i].keys[j].key, k->key))
+				return true;
+	return false;
+}
+
 void cfg_write(FILE *out, const struct cfg_schema *schemas, size_t nschemas)
 {
 	const char *last = NULL;
 	for (size_t i = 0; i < nschemas; i++) {
 		for (size_t j = 0; j < schemas[i].nkeys; j++) {
 			const struct cfg_key *k = &schemas[i].keys[j];
+			if (declared_before(schemas, i, j))
+				continue; /* shared key: written once */
 			if (!last || strcmp(last, k->section))
 				fprintf(out, "%s[%s]\n", last ? "\n" : "", k->section);
 			last = k->section;

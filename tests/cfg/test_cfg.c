@@ -209,6 +209,38 @@ static void test_apply_changes_only_what_it_names(void **state)
 	assert_string_equal(err, "--set telemetry.bits: expected an integer in 1..16, got \"99\"");
 }
 
+static void test_shared_keys_set_every_target_and_must_agree(void **state)
+{
+	(void)state;
+	struct demo d2;
+	static const struct cfg_key twin[] = { demo_keys[1] }; /* rig.j2_kgm2 again */
+	const struct cfg_schema both[] = { schema, { twin, 1, &d2 } };
+	write_file(OK_DEVICE "[rig]\nj2_kgm2 = 0.5\n", strlen(OK_DEVICE "[rig]\nj2_kgm2 = 0.5\n"));
+	int rc = cfg_load(path, both, 2, NULL, 0, err);
+	unlink(path);
+	if (rc)
+		fail_msg("%s", err);
+	assert_true(d.j2_kgm2 == 0.5 && d2.j2_kgm2 == 0.5);
+	/* written once by cfg_write */
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	assert_non_null(f);
+	cfg_write(f, both, 2);
+	assert_int_equal(fclose(f), 0);
+	char *first = strstr(buf, "j2_kgm2 =");
+	assert_non_null(first);
+	assert_null(strstr(first + 1, "j2_kgm2 ="));
+	free(buf);
+	/* the same key with another default is a program bug, refused */
+	static struct cfg_key other[1];
+	other[0] = demo_keys[1];
+	other[0].def = "0.02";
+	const struct cfg_schema clash[] = { schema, { other, 1, &d2 } };
+	assert_int_equal(cfg_defaults(clash, 2, err), -1);
+	assert_non_null(strstr(err, "schema conflict: rig.j2_kgm2"));
+}
+
 static void test_defaults_only(void **state)
 {
 	(void)state;
@@ -236,6 +268,7 @@ int main(void)
 		cmocka_unit_test(test_bad_overrides),
 		cmocka_unit_test(test_write_then_load_round_trips),
 		cmocka_unit_test(test_apply_changes_only_what_it_names),
+		cmocka_unit_test(test_shared_keys_set_every_target_and_must_agree),
 		cmocka_unit_test(test_defaults_only),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -160,8 +160,8 @@ static void expect_refusal(const char *ov, const char *needle)
 static void test_refusals(void **state)
 {
 	(void)state;
-	expect_refusal("rig.j2=0", "rig.j2");
-	expect_refusal("rig.k_t=-1", "rig.k_t");
+	expect_refusal("rig.j2_kg_m2=0", "rig.j2_kg_m2");
+	expect_refusal("rig.k_t_nm_per_rad=-1", "rig.k_t_nm_per_rad");
 	expect_refusal("rock.b=-1", "rock.b"); /* the law diverges at zero speed */
 	expect_refusal("plant.step_s=0", "plant.step_s");
 	expect_refusal("plant.coupling=glued", "plant.coupling");

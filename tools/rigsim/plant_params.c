@@ -22,17 +22,17 @@
 	KEY(sec, strct, name, fld, CFG_DOUBLE, lo, hi, dflt, un, help)
 
 static const struct cfg_key rig_keys[] = {
-	DBL("rig", struct plant_rig, "k_t", k_t_nm_rad, 1e-6, 1e6, "0.1772", "N·m/rad",
+	DBL("rig", struct plant_rig, "k_t_nm_per_rad", k_t_nm_rad, 1e-6, 1e6, "0.1772", "N·m/rad",
 	    "torsional stiffness of the spring (paper Table 1, bench)"),
-	DBL("rig", struct plant_rig, "c2", c2_nms_rad, 0.0, 1e3, "0.001", "N·m·s/rad",
+	DBL("rig", struct plant_rig, "c2_nm_s_per_rad", c2_nms_rad, 0.0, 1e3, "0.001", "N·m·s/rad",
 	    "torsional damping (assumption; identify by a free-decay test)"),
-	DBL("rig", struct plant_rig, "j2", j2_kg_m2, 1e-6, 1e6, "0.011", "kg·m²",
+	DBL("rig", struct plant_rig, "j2_kg_m2", j2_kg_m2, 1e-6, 1e6, "0.011", "kg·m²",
 	    "bit-side inertia (as built, paper 6.1)"),
-	DBL("rig", struct plant_rig, "stop_windup", stop_windup_rad, 0.01, 100.0,
+	DBL("rig", struct plant_rig, "stop_windup_rad", stop_windup_rad, 0.01, 100.0,
 	    "2.0943951023931953", "rad", "windup |theta1 - theta2| where the housing's end stop engages (120°)"),
-	DBL("rig", struct plant_rig, "stop_k", stop_k_nm_rad, 0.0, 1e6, "1000", "N·m/rad",
+	DBL("rig", struct plant_rig, "stop_k_nm_per_rad", stop_k_nm_rad, 0.0, 1e6, "1000", "N·m/rad",
 	    "end-stop contact stiffness (assumption: very stiff, ~5600 k_t)"),
-	DBL("rig", struct plant_rig, "stop_c", stop_c_nms_rad, 0.0, 1e4, "0.3", "N·m·s/rad",
+	DBL("rig", struct plant_rig, "stop_c_nm_s_per_rad", stop_c_nms_rad, 0.0, 1e4, "0.3", "N·m·s/rad",
 	    "end-stop contact damping (assumption: damping ratio 0.045, restitution 0.87 with J2 = 0.011)"),
 };
 

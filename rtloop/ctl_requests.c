@@ -1,0 +1,221 @@
+/*
+ * ctl_requests.c - operator requests at the cycle boundary: mode changes
+ * (checked by ctl_modes.c, entered bumplessly here), set points (range and
+ * limit checks), e-stop, reset, live parameter changes.
+ *
+ * Invariants
+ *  - A refused request changes nothing; every request gets a verdict and a
+ *    static reason.
+ *  - Entering a mode never steps a command: open-loop holds the current
+ *    feed, WOB control starts its set point ramp at the measured WOB, fills
+ *    the axial delay line with the reference and starts the PI from the
+ *    current feed.
+ *  - Live parameters never need memory: changes that would are refused.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "rtloop/ctl_controller_internal.h"
+#include "rtloop/ctl_modes.h"
+#include "rtloop/ctl_ramp.h"
+
+bool ctl_at_lower_limit(const struct ctl_controller *c)
+{
+	return ctl_fresh_chan(c, CTL_CHAN_STEPPER) &&
+	       (c->g.limit_lower || c->g.pos_m >= c->p.safety.pos_max_m);
+}
+
+bool ctl_at_upper_limit(const struct ctl_controller *c)
+{
+	return ctl_fresh_chan(c, CTL_CHAN_STEPPER) &&
+	       (c->g.limit_upper || c->g.pos_m <= c->p.safety.pos_min_m);
+}
+
+/* ---- modes ------------------------------------------------------------ */
+
+bool ctl_wob_axial(const struct ctl_controller *c, enum ctl_mode m)
+{
+	return m == CTL_MODE_WOB || m == CTL_MODE_FEEDBACK ||
+	       (m == CTL_MODE_SWEEP && ctl_sweep_axial(&c->sweep) == CTL_SWEEP_AXIAL_WOB);
+}
+
+/* Bumpless start of WOB control: the set point ramp starts at the measured
+ * WOB, the axial delay line holds the reference, the PI continues the feed. */
+static void start_wob(struct ctl_controller *c)
+{
+	const struct ctl_control_params *cp = &c->p.control;
+	struct ctl_wob_pi_cfg pc = ctl_pi_cfg(&c->p);
+	c->wob_ramp_n = c->g.wob_n;
+	c->wob_ref_n = ctl_wob_reference(c->wob_ramp_n, c->fb.corr_n, cp->wob_min_n, cp->wob_max_n,
+					 &c->wob_clamped);
+	ctl_telemetry_axial_fill(&c->tm, c->wob_ref_n);
+	c->wob_ref_delayed_n = c->wob_ref_n;
+	ctl_wob_pi_reset(&c->pi, &pc, c->feed_cmd_m_s, c->wob_ref_n - c->g.wob_n);
+}
+
+static void enter_mode(struct ctl_controller *c, enum ctl_mode to)
+{
+	enum ctl_mode from = c->mode;
+	if (from == to)
+		return;
+	bool was_wob = ctl_wob_axial(c, from);
+	if (from == CTL_MODE_SWEEP)
+		ctl_sweep_abort(&c->sweep);
+	if (to == CTL_MODE_SWEEP)
+		ctl_sweep_start(&c->sweep, &c->p.control, c->t_ns);
+	c->mode = to;
+	if (to == CTL_MODE_OPEN_LOOP)
+		c->feed_sp_m_s = c->feed_cmd_m_s; /* hold the current feed */
+	if (ctl_wob_axial(c, to) && !was_wob)
+		start_wob(c);
+}
+
+/* ---- requests --------------------------------------------------------- */
+
+static void verdict(struct ctl_request *r, enum ctl_refusal res, const char *why)
+{
+	r->result = res;
+	r->reason = why;
+}
+
+static bool sweep_keys_equal(const struct ctl_control_params *a, const struct ctl_control_params *b)
+{
+	return a->sweep_axial == b->sweep_axial &&
+	       a->sweep_omega_first_rad_s == b->sweep_omega_first_rad_s &&
+	       a->sweep_omega_last_rad_s == b->sweep_omega_last_rad_s &&
+	       a->sweep_omega_steps == b->sweep_omega_steps &&
+	       a->sweep_wob_first_n == b->sweep_wob_first_n &&
+	       a->sweep_wob_last_n == b->sweep_wob_last_n &&
+	       a->sweep_wob_steps == b->sweep_wob_steps &&
+	       a->sweep_feed_first_m_s == b->sweep_feed_first_m_s &&
+	       a->sweep_feed_last_m_s == b->sweep_feed_last_m_s &&
+	       a->sweep_feed_steps == b->sweep_feed_steps &&
+	       a->sweep_settle_s == b->sweep_settle_s && a->sweep_record_s == b->sweep_record_s;
+}
+
+static void apply_params(struct ctl_controller *c, struct ctl_request *r)
+{
+	const struct ctl_params *np = r->params;
+	if (!np) {
+		verdict(r, CTL_REFUSED_BAD_REQUEST, "no parameters given");
+		return;
+	}
+	const char *bad = ctl_params_check(np);
+	if (bad) {
+		verdict(r, CTL_REFUSED_PARAMS, bad);
+		return;
+	}
+	if (np->control.period_s != c->p.control.period_s) {
+		verdict(r, CTL_REFUSED_REINIT, "control.period_s cannot change while running");
+		return;
+	}
+	if (ctl_params_delay_s(&np->telemetry) > c->tm.cap_delay_s ||
+	    ctl_params_axial_delay_s(&np->telemetry) > c->tm.cap_delay_s) {
+		verdict(r, CTL_REFUSED_REINIT,
+			"a telemetry delay is longer than the delay lines allocated at start "
+			"(telemetry.max_delay_s): restart to enlarge them");
+		return;
+	}
+	if (ctl_sss_capacity(np->safety.sss_window_s, np->control.period_s) > c->sss_cap) {
+		verdict(r, CTL_REFUSED_REINIT,
+			"safety.sss_window_s is longer than the window allocated at start: restart "
+			"to enlarge it");
+		return;
+	}
+	if (ctl_sweep_running(&c->sweep) && !sweep_keys_equal(&np->control, &c->p.control)) {
+		verdict(r, CTL_REFUSED_SWEEP, "the sweep staircase cannot change during a sweep");
+		return;
+	}
+	c->p = *np;
+	(void)ctl_telemetry_configure(&c->tm, &c->p); /* cannot fail: delays checked */
+	ctl_sss_set_window(&c->sss, c->p.safety.sss_window_s);
+	const struct ctl_control_params *cp = &c->p.control;
+	c->omega_sp_rad_s = ctl_clamp(c->omega_sp_rad_s, cp->omega_min_rad_s, cp->omega_max_rad_s);
+	c->wob_sp_n = ctl_clamp(c->wob_sp_n, cp->wob_min_n, cp->wob_max_n);
+	c->feed_sp_m_s = ctl_clamp(c->feed_sp_m_s, -cp->feed_max_m_s, cp->feed_max_m_s);
+	verdict(r, CTL_OK, "parameters applied");
+}
+
+static void set_feed(struct ctl_controller *c, struct ctl_request *r)
+{
+	double v = r->value, vmax = c->p.control.feed_max_m_s;
+	if (c->mode != CTL_MODE_OPEN_LOOP)
+		verdict(r, CTL_REFUSED_TRANSITION,
+			"the feed rate set point applies in open-loop mode: enter it first");
+	else if (!isfinite(v) || fabs(v) > vmax)
+		verdict(r, CTL_REFUSED_RANGE,
+			"feed rate outside [-control.feed_max_m_s, control.feed_max_m_s]");
+	else if (v > 0 && ctl_at_lower_limit(c))
+		verdict(r, CTL_REFUSED_AT_LIMIT, "the carriage is at its lower limit: feed up only");
+	else if (v < 0 && ctl_at_upper_limit(c))
+		verdict(r, CTL_REFUSED_AT_LIMIT, "the carriage is at its upper limit: feed down only");
+	else {
+		c->feed_sp_m_s = v;
+		verdict(r, CTL_OK, "accepted");
+	}
+}
+
+static void set_value(struct ctl_request *r, double *sp, double lo, double hi, const char *range)
+{
+	if (!isfinite(r->value) || r->value < lo || r->value > hi) {
+		verdict(r, CTL_REFUSED_RANGE, range);
+		return;
+	}
+	*sp = r->value;
+	verdict(r, CTL_OK, "accepted");
+}
+
+void ctl_handle_request(struct ctl_controller *c, struct ctl_request *r)
+{
+	const struct ctl_control_params *cp = &c->p.control;
+	r->cause = CTL_CAUSE_NONE;
+	switch (r->kind) {
+	case CTL_REQ_NONE:
+		verdict(r, CTL_OK, "nothing to do");
+		return;
+	case CTL_REQ_MODE: {
+		struct ctl_mode_ctx x = {
+			.from = c->mode,
+			.tripped = c->sup.latched,
+			.sweep_running = ctl_sweep_running(&c->sweep),
+			.at_lower_limit = ctl_at_lower_limit(c),
+		};
+		memcpy(x.chan, c->chan, sizeof x.chan);
+		struct ctl_verdict v = ctl_mode_check(&x, r->mode);
+		if (v.result == CTL_OK)
+			enter_mode(c, r->mode);
+		verdict(r, v.result, v.reason);
+		return;
+	}
+	case CTL_REQ_TOP_SPEED:
+		set_value(r, &c->omega_sp_rad_s, cp->omega_min_rad_s, cp->omega_max_rad_s,
+			  "top speed outside [control.omega_min_rad_s, control.omega_max_rad_s]");
+		return;
+	case CTL_REQ_WOB:
+		set_value(r, &c->wob_sp_n, cp->wob_min_n, cp->wob_max_n,
+			  "WOB set point outside [control.wob_min_n, control.wob_max_n]");
+		return;
+	case CTL_REQ_FEED:
+		set_feed(c, r);
+		return;
+	case CTL_REQ_ESTOP:
+		c->estop_now = true;
+		verdict(r, CTL_OK, "e-stop: tripping");
+		return;
+	case CTL_REQ_RESET: {
+		const char *why;
+		bool was = c->sup.latched;
+		enum ctl_refusal res = ctl_supervisor_reset(&c->sup, &c->p.safety,
+							    c->seq.phase == CTL_SEQ_DONE,
+							    &r->cause, &why);
+		if (res == CTL_OK && was)
+			ctl_tripseq_init(&c->seq);
+		verdict(r, res, why);
+		return;
+	}
+	case CTL_REQ_PARAMS:
+		apply_params(c, r);
+		return;
+	}
+	verdict(r, CTL_REFUSED_BAD_REQUEST, "unknown request kind");
+}

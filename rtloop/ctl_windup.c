@@ -1,0 +1,36 @@
+/*
+ * ctl_windup.c - complementary windup estimator (see ctl_windup.h).
+ */
+#include "rtloop/ctl_windup.h"
+
+void ctl_windup_init(struct ctl_windup *e)
+{
+	e->w_rad = 0;
+	e->w_tq_rad = 0;
+	e->primed = false;
+	e->degraded = true;
+}
+
+double ctl_windup_step(struct ctl_windup *e, const struct ctl_windup_cfg *cfg, double dt_s,
+		       double omega1_rad_s, double omega2_rad_s, double domega2_rad_s2,
+		       double tob_nm, bool have_omega2, bool have_tob)
+{
+	double slip = omega1_rad_s - omega2_rad_s;
+	e->degraded = !(have_omega2 && have_tob);
+	if (have_tob) {
+		double spring_nm = tob_nm;
+		if (have_omega2)
+			spring_nm += cfg->j2_kg_m2 * domega2_rad_s2 - cfg->c2_nm_s_per_rad * slip;
+		e->w_tq_rad = spring_nm / cfg->k_t_nm_per_rad;
+	}
+	if (have_tob && (!have_omega2 || !e->primed || cfg->blend_s <= 0)) {
+		e->w_rad = e->w_tq_rad; /* align (or torque only) */
+		e->primed = true;
+	} else if (have_omega2) {
+		e->w_rad += slip * dt_s;
+		if (have_tob)
+			e->w_rad += (e->w_tq_rad - e->w_rad) * dt_s / (cfg->blend_s + dt_s);
+		e->primed = true;
+	}
+	return e->w_rad;
+}

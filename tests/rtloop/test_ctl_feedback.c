@@ -1,0 +1,165 @@
+/*
+ * test_ctl_feedback.c - the down-hole feedback law, sign and magnitude on
+ * hand cases (K (-domega2) + K zc (omega1 - omega2)), the fade, the WOB
+ * reference clamp, and the law inside the controller: the correction added
+ * to the set point and clamped, and computed from the emulated (delayed)
+ * telemetry, not from the sensor directly.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "tests/testutil.h"
+#include "tests/rtloop/ctl_testlib.h"
+#include "rtloop/ctl_feedback.h"
+
+/* K = 2 N s^2/rad, zc = 3 1/s, omega1 = 10, omega2 = 8 rad/s, domega2 =
+ * -4 rad/s^2 (bit slower and slowing):  2 * 4 + 2 * 3 * 2 = 8 + 12 = 20 N. */
+static void test_law_hand_cases(void **state)
+{
+	(void)state;
+	static const struct {
+		double k, zc, w1, w2, dw2, want;
+	} t[] = {
+		{ 2, 3, 10, 8, -4, 20 },     /* both terms add */
+		{ -2, 3, 10, 8, -4, -20 },   /* K sign flips all */
+		{ 2, 3, 10, 10, 5, -10 },    /* only the rate term: bit accelerating */
+		{ 2, 0, 10, 2, 0, 0 },       /* zc = 0: no proportional term */
+		{ 0.5, 10, 10.47, 12.47, 0, -10 }, /* bit faster than the top */
+		{ 0, 3, 10, 8, -4, 0 },
+	};
+	for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
+		assert_double_equal(ctl_feedback_law(t[i].k, t[i].zc, t[i].w1, t[i].w2, t[i].dw2),
+				    t[i].want, 1e-12);
+}
+
+static void test_fade_and_clamp(void **state)
+{
+	(void)state;
+	struct ctl_feedback fb;
+	ctl_feedback_init(&fb);
+	assert_double_equal(ctl_feedback_step(&fb, 2, 3, 10, 8, -4), 0, 0); /* alpha 0 */
+	assert_double_equal(fb.raw_n, 20, 1e-12);
+	for (int i = 1; i <= 4; i++) {
+		ctl_feedback_fade(&fb, true, 0.4, 0.1);
+		assert_double_equal(fb.alpha, fmin(1, i * 0.25), 1e-12);
+		assert_double_equal(ctl_feedback_step(&fb, 2, 3, 10, 8, -4), 20 * fb.alpha, 1e-12);
+	}
+	ctl_feedback_fade(&fb, true, 0.4, 0.1);
+	assert_double_equal(fb.alpha, 1, 0);
+	ctl_feedback_fade(&fb, false, 0, 0.1); /* no fade time: at once */
+	assert_double_equal(fb.alpha, 0, 0);
+
+	bool clamped;
+	assert_double_equal(ctl_wob_reference(50, 20, 5, 100, &clamped), 70, 0);
+	assert_false(clamped);
+	assert_double_equal(ctl_wob_reference(50, 60, 5, 100, &clamped), 100, 0);
+	assert_true(clamped);
+	assert_double_equal(ctl_wob_reference(50, -60, 5, 100, &clamped), 5, 0);
+	assert_true(clamped);
+}
+
+/* Fixed down-hole reading for the rig. */
+static double g_w2, g_dw2;
+static void fixed(struct ct_rig *r, double t, double *w2, double *dw2)
+{
+	(void)r;
+	(void)t;
+	*w2 = g_w2;
+	*dw2 = g_dw2;
+}
+
+static void feedback_rig(struct ct_rig *r, struct ctl_params *p)
+{
+	p->control.feedback_k_n_s2_per_rad = 2;
+	p->control.feedback_zc_per_s = 3;
+	p->control.feedback_fade_s = 0;
+	p->control.omega_setpoint_rad_s = 10;
+	ct_rig_init(r, p, 1e-4);
+	g_w2 = 10;
+	g_dw2 = 0;
+	r->downhole = fixed;
+	assert_int_equal(ct_rig_mode(r, CTL_MODE_WOB), CTL_OK);
+	ct_rig_run(r, 5);
+	assert_int_equal(ct_rig_mode(r, CTL_MODE_FEEDBACK), CTL_OK);
+}
+
+/* In the controller: set point 50 N + 20 N correction = 70 N reference;
+ * with wob_max_n = 60 it is clamped and the alarm says so. */
+static void test_law_in_controller(void **state)
+{
+	(void)state;
+	struct ctl_params p;
+	ct_params_default(&p);
+	struct ct_rig r;
+	feedback_rig(&r, &p);
+	g_w2 = 8;
+	g_dw2 = -4;
+	ct_rig_run(&r, 0.05);
+	assert_double_equal(r.omega1_rad_s, 10, 0);
+	assert_double_equal(r.out.omega2_used_rad_s, 8, 0);
+	assert_double_equal(r.out.feedback_raw_n, 20, 1e-12);
+	assert_double_equal(r.out.wob_corr_n, 20, 1e-12);
+	assert_double_equal(r.out.wob_sp_ramped_n, 50, 0);
+	assert_double_equal(r.out.wob_ref_n, 70, 1e-12);
+	assert_false(r.out.alarms & CTL_ALARM_WOB_REF_CLAMPED);
+	ct_rig_run(&r, 2);
+	assert_double_equal(r.wob_n, 70, 0.5); /* the PI tracks it */
+	ct_rig_free(&r);
+
+	p.control.wob_max_n = 60;
+	p.control.sweep_wob_last_n = 60;
+	feedback_rig(&r, &p);
+	g_w2 = 8;
+	g_dw2 = -4;
+	ct_rig_run(&r, 0.05);
+	assert_double_equal(r.out.wob_ref_n, 60, 0);
+	assert_true(r.out.alarms & CTL_ALARM_WOB_REF_CLAMPED);
+	/* the other sign: bit faster and speeding up: 50 - 2*4 - 2*3*2 = 30 N */
+	g_w2 = 12;
+	g_dw2 = 4;
+	ct_rig_run(&r, 0.05);
+	assert_double_equal(r.out.wob_ref_n, 30, 1e-12);
+	ct_rig_free(&r);
+}
+
+/* With a 20 ms telemetry delay the correction follows the down-hole step
+ * 20 ms late (to within a control period): the law uses what the surface
+ * would receive. */
+static void test_law_uses_delayed_telemetry(void **state)
+{
+	(void)state;
+	struct ctl_params p;
+	ct_params_default(&p);
+	p.telemetry.delay = CTL_DELAY_DIRECT;
+	p.telemetry.delay_s = 0.020;
+	struct ct_rig r;
+	feedback_rig(&r, &p);
+	r.sensor_div = 1; /* a sample every step */
+	ct_rig_run(&r, 0.1);
+	assert_double_equal(r.out.feedback_raw_n, 0, 1e-12);
+	g_w2 = 8; /* bit drops 2 rad/s: +12 N once seen */
+	int k_seen = -1;
+	for (int k = 0; k < 100 && k_seen < 0; k++) {
+		ct_rig_step(&r);
+		if (fabs(r.out.feedback_raw_n - 12) < 1e-9)
+			k_seen = k;
+		else
+			assert_double_equal(r.out.feedback_raw_n, 0, 1e-12);
+	}
+	/* the sample taken at step 0 is due 20 steps later (the rig samples
+	 * the sensor before stepping) */
+	assert_int_equal(k_seen, 20);
+	ct_rig_free(&r);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_law_hand_cases),
+		cmocka_unit_test(test_fade_and_clamp),
+		cmocka_unit_test(test_law_in_controller),
+		cmocka_unit_test(test_law_uses_delayed_telemetry),
+	};
+	tu_filter_from_env();
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

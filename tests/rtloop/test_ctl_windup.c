@@ -1,0 +1,113 @@
+/*
+ * test_ctl_windup.c - the windup estimator on a synthetic trajectory that
+ * obeys the bit's equation of motion (so TOB, omega2 and domega2 are
+ * mutually consistent): aligned at start on the torque, tracking through a
+ * stick-slip-like oscillation, bounded error under a gyro bias where the
+ * bare integral drifts, and the degraded modes.
+ */
+#include <math.h>
+
+#include "tests/testutil.h"
+#include "tests/rtloop/ctl_testlib.h"
+#include "rtloop/ctl_windup.h"
+
+static const struct ctl_windup_cfg CFG = {
+	.k_t_nm_per_rad = 0.1772,
+	.j2_kg_m2 = 0.011,
+	.c2_nm_s_per_rad = 0.001,
+	.blend_s = 2.0,
+};
+
+/* True windup w(t) = 1.0 + 0.8 sin(4 t) rad with omega1 = 10.47 rad/s:
+ * omega2 = omega1 - w', domega2 = -w'', and the torque on bit from
+ * J2 omega2' = k_t w + c2 (omega1 - omega2) - TOB. */
+struct truth {
+	double w, omega1, omega2, domega2, tob;
+};
+
+static struct truth at(double t)
+{
+	struct truth x;
+	x.w = 1.0 + 0.8 * sin(4 * t);
+	double wd = 3.2 * cos(4 * t), wdd = -12.8 * sin(4 * t);
+	x.omega1 = 10.47;
+	x.omega2 = x.omega1 - wd;
+	x.domega2 = -wdd;
+	x.tob = CFG.k_t_nm_per_rad * x.w + CFG.c2_nm_s_per_rad * wd - CFG.j2_kg_m2 * x.domega2;
+	return x;
+}
+
+/* Runs 60 s at 1 ms with a gyro bias; returns the worst error after the
+ * first step, and *first the error of the first step. */
+static double run(double bias, bool have_omega2, bool have_tob, double blend_s, double *first)
+{
+	struct ctl_windup_cfg cfg = CFG;
+	cfg.blend_s = blend_s;
+	struct ctl_windup e;
+	ctl_windup_init(&e);
+	double worst = 0;
+	for (int k = 0; k <= 60000; k++) {
+		struct truth x = at(k * 1e-3);
+		double w = ctl_windup_step(&e, &cfg, 1e-3, x.omega1, x.omega2 + bias, x.domega2,
+					   x.tob, have_omega2, have_tob);
+		if (k == 0)
+			*first = fabs(w - x.w);
+		else
+			worst = fmax(worst, fabs(w - x.w));
+	}
+	return worst;
+}
+
+static void test_tracks_and_aligns(void **state)
+{
+	(void)state;
+	double first;
+	double worst = run(0, true, true, 2.0, &first);
+	assert_true(first < 1e-9); /* aligned on the torque at once */
+	assert_true(worst < 0.01);
+}
+
+/* A 0.05 rad/s gyro bias: the blend bounds the error near bias * blend_s
+ * (0.1 rad); the bare integral drifts 0.05 rad/s * 60 s = 3 rad. */
+static void test_bias_bounded_where_integral_drifts(void **state)
+{
+	(void)state;
+	double first;
+	double blended = run(0.05, true, true, 2.0, &first);
+	assert_true(blended < 0.05 * 2.0 * 1.1);
+	assert_true(blended > 0.05 * 2.0 * 0.5); /* the bias does show: the test can tell */
+	/* integral only (no torque): starts from 0 and drifts */
+	double worst = run(0.05, true, false, 2.0, &first);
+	assert_true(worst > 2.5);
+}
+
+/* Without omega2 the steady-state torque estimate TOB / k_t is used and the
+ * estimate says it is degraded; with blend 0 the torque model alone. */
+static void test_degraded_modes(void **state)
+{
+	(void)state;
+	struct ctl_windup e;
+	ctl_windup_init(&e);
+	double w = ctl_windup_step(&e, &CFG, 1e-3, 10, 0, 0, 0.1772 * 1.5, false, true);
+	assert_double_equal(w, 1.5, 1e-12);
+	assert_true(e.degraded);
+	/* neither: holds */
+	w = ctl_windup_step(&e, &CFG, 1e-3, 10, 0, 0, 0, false, false);
+	assert_double_equal(w, 1.5, 0);
+	/* both again: not degraded */
+	ctl_windup_step(&e, &CFG, 1e-3, 10, 10, 0, 0.1772 * 1.5, true, true);
+	assert_false(e.degraded);
+	double first;
+	assert_true(run(0, true, true, 0, &first) < 1e-9); /* model is exact here */
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_tracks_and_aligns),
+		cmocka_unit_test(test_bias_bounded_where_integral_drifts),
+		cmocka_unit_test(test_degraded_modes),
+	};
+	tu_filter_from_env();
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
