@@ -1,0 +1,35 @@
+/*
+ * offline_config.c - rigsim's configuration: the plant's sections and the
+ * controller's, loaded from one file in one pass so that a key the two
+ * share ([rig]) sets both, then both modules' cross-checks.
+ */
+#include <stdio.h>
+
+#include "tools/rigsim/offline.h"
+
+size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_NSCHEMAS])
+{
+	size_t n = plant_params_schemas(&c->plant, out);
+	out[n++] = ctl_params_schema(&c->ctl);
+	return n;
+}
+
+int offline_config_load(struct offline_config *c, const char *path, const char *const *ov,
+			size_t nov, char err[CFG_ERR_MAX])
+{
+	struct cfg_schema s[OFFLINE_NSCHEMAS];
+	size_t n = offline_schemas(c, s);
+	if (cfg_load(path, s, n, ov, nov, err) < 0)
+		return -1;
+	char perr[PLANT_ERR_MAX];
+	if (plant_params_check(&c->plant, perr) < 0) {
+		snprintf(err, CFG_ERR_MAX, "%s: %s", path ? path : "defaults", perr);
+		return -1;
+	}
+	const char *why = ctl_params_check(&c->ctl);
+	if (why) {
+		snprintf(err, CFG_ERR_MAX, "%s: %s", path ? path : "defaults", why);
+		return -1;
+	}
+	return 0;
+}

@@ -1,0 +1,159 @@
+/*
+ * rigsim_main.c - the rigsim command line. This build carries the offline
+ * simulator (`rigsim --offline`); the real-time emulated rig joins it with
+ * its device emulators.
+ *
+ * Exit status: 0 done, 1 the run failed (output error), 2 usage,
+ * configuration or scenario error (nothing was run).
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "tools/rigsim/offline.h"
+#include "tools/rigsim/offline_report.h"
+
+#define MAX_SETS 256
+
+static void usage(FILE *f)
+{
+	fputs("usage: rigsim --offline -c FILE --scenario FILE [--set section.key=value ...]\n"
+	      "              [--out RUN.csv] [--decimate N] [--json]\n"
+	      "       rigsim --dump-config [-c FILE] [--set ...]\n"
+	      "\n"
+	      "  --offline          step the plant model and the control library together, as\n"
+	      "                     fast as the CPU allows, driven by a scenario file\n"
+	      "  -c, --config FILE  configuration (config/sim.ini); without it, the defaults\n"
+	      "  --scenario FILE    scenario (config/scenarios/*.scn; format in README.md)\n"
+	      "  --set S.K=V        override one key after the file (repeatable)\n"
+	      "  --out FILE         write a CSV row per control period (SI units in the header)\n"
+	      "  --decimate N       one CSV row every N control periods (default 1)\n"
+	      "  --json             print the summary as JSON\n"
+	      "  --dump-config      print every key with its unit, range and value, and exit\n"
+	      "\n"
+	      "The summary gives, per scenario phase: mean bit speed (RPM), stick-slip severity,\n"
+	      "mean WOB and TOB, TOB variation, largest windup, end-stop contacts, trips.\n",
+	      f);
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+int main(int argc, char **argv)
+{
+	enum { OPT_OFFLINE = 256, OPT_SCENARIO, OPT_SET, OPT_OUT, OPT_DECIMATE, OPT_JSON, OPT_DUMP };
+	static const struct option opts[] = {
+		{ "offline", no_argument, NULL, OPT_OFFLINE },
+		{ "config", required_argument, NULL, 'c' },
+		{ "scenario", required_argument, NULL, OPT_SCENARIO },
+		{ "set", required_argument, NULL, OPT_SET },
+		{ "out", required_argument, NULL, OPT_OUT },
+		{ "decimate", required_argument, NULL, OPT_DECIMATE },
+		{ "json", no_argument, NULL, OPT_JSON },
+		{ "dump-config", no_argument, NULL, OPT_DUMP },
+		{ "help", no_argument, NULL, 'h' },
+		{ NULL, 0, NULL, 0 },
+	};
+	const char *config = NULL, *scenario = NULL, *out = NULL;
+	const char *sets[MAX_SETS];
+	size_t nsets = 0;
+	unsigned long decimate = 1;
+	int offline = 0, json = 0, dump = 0, c;
+	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
+		switch (c) {
+		case OPT_OFFLINE: offline = 1; break;
+		case 'c': config = optarg; break;
+		case OPT_SCENARIO: scenario = optarg; break;
+		case OPT_SET:
+			if (nsets == MAX_SETS) {
+				fprintf(stderr, "rigsim: more than %d --set options\n", MAX_SETS);
+				return 2;
+			}
+			sets[nsets++] = optarg;
+			break;
+		case OPT_OUT: out = optarg; break;
+		case OPT_DECIMATE: {
+			char *end;
+			errno = 0;
+			decimate = strtoul(optarg, &end, 10);
+			if (*end || errno || decimate < 1 || decimate > 1000000) {
+				fprintf(stderr, "rigsim: --decimate: expected an integer in 1..1000000, got \"%s\"\n",
+					optarg);
+				return 2;
+			}
+			break;
+		}
+		case OPT_JSON: json = 1; break;
+		case OPT_DUMP: dump = 1; break;
+		case 'h': usage(stdout); return 0;
+		default: usage(stderr); return 2;
+		}
+	}
+	if (optind < argc) {
+		fprintf(stderr, "rigsim: unexpected argument \"%s\" (see rigsim --help)\n", argv[optind]);
+		return 2;
+	}
+	static struct offline_config cfg;
+	char err[CFG_ERR_MAX];
+	if (offline_config_load(&cfg, config, sets, nsets, err) < 0) {
+		fprintf(stderr, "rigsim: %s\n", err);
+		return 2;
+	}
+	if (dump) {
+		struct cfg_schema s[OFFLINE_NSCHEMAS];
+		size_t n = offline_schemas(&cfg, s);
+		cfg_write(stdout, s, n);
+		return fflush(stdout) == 0 ? 0 : 1;
+	}
+	if (!offline) {
+		fputs("rigsim: this build runs the offline simulator only: add --offline (the "
+		      "real-time emulated rig comes with the device emulators)\n",
+		      stderr);
+		return 2;
+	}
+	if (!scenario) {
+		fputs("rigsim: --offline needs --scenario FILE (e.g. config/scenarios/stickslip.scn)\n",
+		      stderr);
+		return 2;
+	}
+	struct scn scn;
+	char serr[SCN_ERR_MAX];
+	if (scn_load(scenario, &scn, serr) < 0) {
+		fprintf(stderr, "rigsim: %s\n", serr);
+		return 2;
+	}
+	FILE *csv = NULL;
+	if (out && !(csv = fopen(out, "w"))) {
+		fprintf(stderr, "rigsim: %s: cannot create: %s\n", out, strerror(errno));
+		scn_free(&scn);
+		return 1;
+	}
+	struct offline_opts o = { .csv = csv, .decimate = (unsigned)decimate, .log = stderr };
+	static struct offline_result res;
+	double t0 = now_s();
+	int rc = offline_run(&cfg, &scn, &o, &res, err);
+	double wall = now_s() - t0;
+	if (csv && fclose(csv) != 0 && rc == 0) {
+		snprintf(err, sizeof err, "%s: write failed: %s", out, strerror(errno));
+		rc = -1;
+	}
+	if (rc < 0) {
+		fprintf(stderr, "rigsim: %s\n", err);
+		scn_free(&scn);
+		return strstr(err, "write failed") ? 1 : 2;
+	}
+	struct offline_report_info info = { scenario, config, cfg.plant.sim.seed, wall };
+	if (json)
+		offline_report_json(stdout, &res, &info);
+	else
+		offline_report_text(stdout, &res, &info);
+	scn_free(&scn);
+	return fflush(stdout) == 0 ? 0 : 1;
+}
