@@ -50,6 +50,7 @@ struct offline_opts {
 	FILE *csv;          /* NULL: no CSV */
 	unsigned decimate;  /* one CSV row every this many periods (>= 1) */
 	FILE *log;          /* refused events and trips, as they happen; NULL: none */
+	FILE *plateaus;     /* the sweep's plateau table at the end (CSV); NULL: none */
 };
 
 struct offline_result {
@@ -58,6 +59,7 @@ struct offline_result {
 	uint64_t periods;      /* control periods stepped */
 	uint32_t refused;      /* scenario events the controller refused */
 	uint32_t trips;
+	uint32_t plateaus;     /* sweep plateaus recorded */
 	double sim_s;          /* simulated time */
 };
 

@@ -19,6 +19,7 @@
 #include "rtloop/ctl_controller.h"
 #include "tools/rigsim/offline.h"
 #include "tools/rigsim/offline_csv.h"
+#include "tools/rigsim/offline_plateaus.h"
 #include "tools/rigsim/plant.h"
 
 #define MAX_REQ_PER_PERIOD 64
@@ -239,6 +240,11 @@ int offline_run(const struct offline_config *c, const struct scn *s,
 	if (r->nphases > 1 && r->phases[r->nphases - 1].omega2.n == 0)
 		r->nphases--;
 	r->sim_s = (double)nperiods * period_s;
+	size_t nplat = 0;
+	const struct ctl_plateau *plat = ctl_controller_sweep_table(L.ctl, &nplat);
+	r->plateaus = (uint32_t)nplat;
+	if (o->plateaus && plateaus_write_csv(o->plateaus, plat, nplat, s->path) < 0)
+		goto write_error;
 	rc = 0;
 	goto out;
 write_error:

@@ -2,7 +2,8 @@
 # (plant + control library in lockstep, driven by scenario files).
 
 RIGSIM_SRC := tools/rigsim/scenario.c tools/rigsim/offline_config.c tools/rigsim/offline_run.c \
-	tools/rigsim/offline_stats.c tools/rigsim/offline_csv.c tools/rigsim/offline_report.c
+	tools/rigsim/offline_stats.c tools/rigsim/offline_csv.c tools/rigsim/offline_report.c \
+	tools/rigsim/offline_plateaus.c
 LIBOFFLINE := $(LIB)/liboffline.a
 LIBS += $(LIBOFFLINE)
 OFFLINE_LIBS := $(LIBOFFLINE) $(LIBCONTROL) $(LIBPLANT) $(LIBCFG)

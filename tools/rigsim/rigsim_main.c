@@ -21,7 +21,7 @@
 static void usage(FILE *f)
 {
 	fputs("usage: rigsim --offline -c FILE --scenario FILE [--set section.key=value ...]\n"
-	      "              [--out RUN.csv] [--decimate N] [--json]\n"
+	      "              [--out RUN.csv] [--decimate N] [--plateaus FILE.csv] [--json]\n"
 	      "       rigsim --dump-config [-c FILE] [--set ...]\n"
 	      "\n"
 	      "  --offline          step the plant model and the control library together, as\n"
@@ -31,6 +31,7 @@ static void usage(FILE *f)
 	      "  --set S.K=V        override one key after the file (repeatable)\n"
 	      "  --out FILE         write a CSV row per control period (SI units in the header)\n"
 	      "  --decimate N       one CSV row every N control periods (default 1)\n"
+	      "  --plateaus FILE    write the sweep's plateau table (CSV, for rigfit)\n"
 	      "  --json             print the summary as JSON\n"
 	      "  --dump-config      print every key with its unit, range and value, and exit\n"
 	      "\n"
@@ -48,20 +49,22 @@ static double now_s(void)
 
 int main(int argc, char **argv)
 {
-	enum { OPT_OFFLINE = 256, OPT_SCENARIO, OPT_SET, OPT_OUT, OPT_DECIMATE, OPT_JSON, OPT_DUMP };
+	enum { OPT_OFFLINE = 256, OPT_SCENARIO, OPT_SET, OPT_OUT, OPT_DECIMATE, OPT_JSON, OPT_DUMP,
+	       OPT_PLATEAUS };
 	static const struct option opts[] = {
 		{ "offline", no_argument, NULL, OPT_OFFLINE },
 		{ "config", required_argument, NULL, 'c' },
 		{ "scenario", required_argument, NULL, OPT_SCENARIO },
 		{ "set", required_argument, NULL, OPT_SET },
 		{ "out", required_argument, NULL, OPT_OUT },
+		{ "plateaus", required_argument, NULL, OPT_PLATEAUS },
 		{ "decimate", required_argument, NULL, OPT_DECIMATE },
 		{ "json", no_argument, NULL, OPT_JSON },
 		{ "dump-config", no_argument, NULL, OPT_DUMP },
 		{ "help", no_argument, NULL, 'h' },
 		{ NULL, 0, NULL, 0 },
 	};
-	const char *config = NULL, *scenario = NULL, *out = NULL;
+	const char *config = NULL, *scenario = NULL, *out = NULL, *plateaus = NULL;
 	const char *sets[MAX_SETS];
 	size_t nsets = 0;
 	unsigned long decimate = 1;
@@ -79,6 +82,7 @@ int main(int argc, char **argv)
 			sets[nsets++] = optarg;
 			break;
 		case OPT_OUT: out = optarg; break;
+		case OPT_PLATEAUS: plateaus = optarg; break;
 		case OPT_DECIMATE: {
 			char *end;
 			errno = 0;
@@ -129,19 +133,31 @@ int main(int argc, char **argv)
 		fprintf(stderr, "rigsim: %s\n", serr);
 		return 2;
 	}
-	FILE *csv = NULL;
+	FILE *csv = NULL, *plat = NULL;
 	if (out && !(csv = fopen(out, "w"))) {
 		fprintf(stderr, "rigsim: %s: cannot create: %s\n", out, strerror(errno));
 		scn_free(&scn);
 		return 1;
 	}
-	struct offline_opts o = { .csv = csv, .decimate = (unsigned)decimate, .log = stderr };
+	if (plateaus && !(plat = fopen(plateaus, "w"))) {
+		fprintf(stderr, "rigsim: %s: cannot create: %s\n", plateaus, strerror(errno));
+		if (csv)
+			fclose(csv);
+		scn_free(&scn);
+		return 1;
+	}
+	struct offline_opts o = { .csv = csv, .decimate = (unsigned)decimate, .log = stderr,
+				  .plateaus = plat };
 	static struct offline_result res;
 	double t0 = now_s();
 	int rc = offline_run(&cfg, &scn, &o, &res, err);
 	double wall = now_s() - t0;
 	if (csv && fclose(csv) != 0 && rc == 0) {
-		snprintf(err, sizeof err, "%s: write failed: %s", out, strerror(errno));
+		snprintf(err, sizeof err, "%.200s: write failed: %.200s", out, strerror(errno));
+		rc = -1;
+	}
+	if (plat && fclose(plat) != 0 && rc == 0) {
+		snprintf(err, sizeof err, "%.200s: write failed: %.200s", plateaus, strerror(errno));
 		rc = -1;
 	}
 	if (rc < 0) {
@@ -149,6 +165,9 @@ int main(int argc, char **argv)
 		scn_free(&scn);
 		return strstr(err, "write failed") ? 1 : 2;
 	}
+	if (plateaus && res.plateaus == 0)
+		fprintf(stderr, "rigsim: %s: no sweep ran in %s: the plateau table is empty\n",
+			plateaus, scenario);
 	struct offline_report_info info = { scenario, config, cfg.plant.sim.seed, wall };
 	if (json)
 		offline_report_json(stdout, &res, &info);
