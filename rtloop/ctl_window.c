@@ -6,18 +6,30 @@
 
 #include "rtloop/ctl_window.h"
 
+/* The rings have a power-of-two number of slots >= cap, so that indexing
+ * is a mask, not a division (this runs several times per control step). */
+static size_t ring_slots(size_t cap)
+{
+	size_t n = 1;
+	while (n < cap)
+		n <<= 1;
+	return n;
+}
+
 size_t ctl_window_bytes(size_t cap)
 {
-	return cap * (sizeof(int64_t) + sizeof(double) + 2 * sizeof(uint64_t));
+	return ring_slots(cap) * (sizeof(int64_t) + sizeof(double) + 2 * sizeof(uint64_t));
 }
 
 void ctl_window_init(struct ctl_window *w, size_t cap, void *mem, double window_s)
 {
+	size_t slots = ring_slots(cap);
 	w->cap = cap;
+	w->mask = slots - 1;
 	w->t_ns = mem;
-	w->v = (double *)(w->t_ns + cap);
-	w->dmin = (uint64_t *)(w->v + cap);
-	w->dmax = w->dmin + cap;
+	w->v = (double *)(w->t_ns + slots);
+	w->dmin = (uint64_t *)(w->v + slots);
+	w->dmax = w->dmin + slots;
 	ctl_window_set(w, window_s);
 	w->overruns = 0;
 	ctl_window_reset(w);
@@ -38,7 +50,7 @@ void ctl_window_reset(struct ctl_window *w)
 
 static double val(const struct ctl_window *w, uint64_t seq)
 {
-	return w->v[seq % w->cap];
+	return w->v[seq & w->mask];
 }
 
 /* Neumaier's compensated addition: sum + comp is the exact sum to within
@@ -58,11 +70,11 @@ static void drop_oldest(struct ctl_window *w)
 {
 	sum_add(w, -val(w, w->lo));
 	if (w->min_n && w->dmin[w->min_head] == w->lo) {
-		w->min_head = (w->min_head + 1) % w->cap;
+		w->min_head = (w->min_head + 1) & w->mask;
 		w->min_n--;
 	}
 	if (w->max_n && w->dmax[w->max_head] == w->lo) {
-		w->max_head = (w->max_head + 1) % w->cap;
+		w->max_head = (w->max_head + 1) & w->mask;
 		w->max_n--;
 	}
 	w->lo++;
@@ -72,7 +84,7 @@ static void drop_oldest(struct ctl_window *w)
 
 void ctl_window_expire(struct ctl_window *w, int64_t now_ns)
 {
-	while (w->lo < w->hi && w->t_ns[w->lo % w->cap] <= now_ns - w->window_ns)
+	while (w->lo < w->hi && w->t_ns[w->lo & w->mask] <= now_ns - w->window_ns)
 		drop_oldest(w);
 }
 
@@ -85,19 +97,19 @@ void ctl_window_push(struct ctl_window *w, int64_t t_ns, double v)
 	if (w->lo == w->hi)
 		w->t_start_ns = t_ns;
 	uint64_t s = w->hi++;
-	w->t_ns[s % w->cap] = t_ns;
-	w->v[s % w->cap] = v;
+	w->t_ns[s & w->mask] = t_ns;
+	w->v[s & w->mask] = v;
 	sum_add(w, v);
 
 	/* min deque: values strictly increasing from front to back */
-	while (w->min_n && val(w, w->dmin[(w->min_head + w->min_n - 1) % w->cap]) >= v)
+	while (w->min_n && val(w, w->dmin[(w->min_head + w->min_n - 1) & w->mask]) >= v)
 		w->min_n--;
-	w->dmin[(w->min_head + w->min_n) % w->cap] = s;
+	w->dmin[(w->min_head + w->min_n) & w->mask] = s;
 	w->min_n++;
 	/* max deque: values strictly decreasing */
-	while (w->max_n && val(w, w->dmax[(w->max_head + w->max_n - 1) % w->cap]) <= v)
+	while (w->max_n && val(w, w->dmax[(w->max_head + w->max_n - 1) & w->mask]) <= v)
 		w->max_n--;
-	w->dmax[(w->max_head + w->max_n) % w->cap] = s;
+	w->dmax[(w->max_head + w->max_n) & w->mask] = s;
 	w->max_n++;
 
 	ctl_window_expire(w, t_ns);

@@ -27,11 +27,12 @@
 
 struct ctl_window {
 	int64_t window_ns;
-	size_t cap;
-	int64_t *t_ns;     /* [cap] ring of samples, slot = seq % cap */
-	double *v;         /* [cap] */
-	uint64_t *dmin;    /* [cap] ring deque of seqs, values increasing */
-	uint64_t *dmax;    /* [cap] ring deque of seqs, values decreasing */
+	size_t cap;        /* samples held at most */
+	uint64_t mask;     /* ring slots - 1 (slots: a power of two >= cap) */
+	int64_t *t_ns;     /* [mask + 1] ring of samples, slot = seq & mask */
+	double *v;         /* [mask + 1] */
+	uint64_t *dmin;    /* [mask + 1] ring deque of seqs, values increasing */
+	uint64_t *dmax;    /* [mask + 1] ring deque of seqs, values decreasing */
 	uint64_t lo, hi;   /* seqs held: [lo, hi) */
 	size_t min_head, min_n, max_head, max_n;
 	double sum, comp;  /* running sum and its compensation */

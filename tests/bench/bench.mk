@@ -15,3 +15,17 @@ $(BENCH_BUS): $(patsubst %.c,$(OBJ)/%.o,$(BENCH_BUS_SRC)) $(LIBBUS)
 .PHONY: bench-bus
 bench-bus: $(BENCH_BUS)
 	$(Q)$(BENCH_BUS)
+
+# `make bench-sim`: the offline simulator's real-time factor on one core,
+# beside the plant model alone.
+BENCH_SIM := $(BUILD)/bench/bench_sim
+BENCHES += $(BENCH_SIM)
+
+$(BENCH_SIM): $(OBJ)/tests/bench/bench_sim.o $(OFFLINE_LIBS)
+	@mkdir -p $(@D)
+	$(say) LINK $@
+	$(Q)$(CC) $(LDFLAGS) $^ -o $@ $(OFFLINE_LDLIBS)
+
+.PHONY: bench-sim
+bench-sim: $(BENCH_SIM)
+	$(Q)$(BENCH_SIM) config/sim.ini tests/bench/bench600.scn

@@ -48,7 +48,6 @@ void offline_phase_add(struct offline_phase *p, struct ctl_sss *w, const struct 
 	if (s->omega2_rad_s < 0)
 		p->reversed_s += dt_s;
 	ctl_sss_push_omega2(w, s->t_ns, s->omega2_rad_s);
-	ctl_sss_push_tob(w, s->t_ns, s->tob_nm);
 	struct ctl_sss_out o;
 	ctl_sss_eval(w, s->t_ns, &o);
 	/* Only windows that lie wholly inside the phase count for it. */
