@@ -15,3 +15,6 @@ TESTS += test_bus_rt
 $(eval $(call test_prog,test_bus_threads,tests/shm/test_bus_threads.c,$(LIBBUS)))
 TESTS += test_bus_threads
 TSAN_TESTS += test_bus_threads test_bus_ring
+$(eval $(call test_prog,test_channels,tests/shm/test_channels.c,$(LIBBUS)))
+$(OBJ)/tests/shm/test_channels.o: CFLAGS += -Wpadded
+TESTS += test_channels
