@@ -295,6 +295,8 @@ static int build_entries(struct loader *L, const struct cfg_schema *s, size_t ns
 				failf(L, "schema conflict: %s.%s is declared twice with different "
 					 "type, range or default (a bug in the program)",
 				      a->section, a->key);
+				free(L->e);
+				L->e = NULL;
 				return -1;
 			}
 		}
