@@ -43,6 +43,8 @@ LDFLAGS := -pthread $(SANFLAGS)
 CMOCKA_LIBS := -lcmocka
 
 comma := ,
+# link a test with $(OBJ)/tests/alloc_count.o and these to count its heap calls
+ALLOC_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free
 
 # filled by the module fragments
 LIBS :=

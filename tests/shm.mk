@@ -10,7 +10,7 @@ TESTS += test_bus_procs test_bus_crash
 $(OBJ)/tests/shm/test_bus_crash.o: CPPFLAGS += -DBUS_TEST_HOOKS
 $(eval $(call test_prog,test_bus_perm,tests/shm/test_bus_perm.c,$(LIBBUS)))
 TESTS += test_bus_perm
-$(eval $(call test_prog,test_bus_rt,tests/shm/test_bus_rt.c,$(LIBBUS),-Wl$(comma)--wrap=malloc$(comma)--wrap=calloc$(comma)--wrap=realloc$(comma)--wrap=free))
+$(eval $(call test_prog,test_bus_rt,tests/shm/test_bus_rt.c tests/alloc_count.c,$(LIBBUS),$(ALLOC_WRAP)))
 TESTS += test_bus_rt
 $(eval $(call test_prog,test_bus_threads,tests/shm/test_bus_threads.c,$(LIBBUS)))
 TESTS += test_bus_threads

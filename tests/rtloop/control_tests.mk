@@ -13,6 +13,6 @@ CTL_TESTS := test_ctl_telemetry test_ctl_wob_pi test_ctl_supervisor test_ctl_tri
 $(foreach t,$(CTL_TESTS),$(eval $(call test_prog,$(t),tests/rtloop/$(t).c $(CTL_TESTLIB),$(CTL_TEST_LIBS),$(CTL_TEST_LDLIBS))))
 
 # Counts heap calls around ctl_controller_step(): the allocator is wrapped.
-$(eval $(call test_prog,test_ctl_noalloc,tests/rtloop/test_ctl_noalloc.c $(CTL_TESTLIB),$(CTL_TEST_LIBS),$(CTL_TEST_LDLIBS) -Wl$(comma)--wrap=malloc$(comma)--wrap=calloc$(comma)--wrap=realloc$(comma)--wrap=free))
+$(eval $(call test_prog,test_ctl_noalloc,tests/rtloop/test_ctl_noalloc.c tests/alloc_count.c $(CTL_TESTLIB),$(CTL_TEST_LIBS),$(CTL_TEST_LDLIBS) $(ALLOC_WRAP)))
 
 TESTS += $(CTL_TESTS) test_ctl_noalloc

@@ -12,77 +12,27 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "tests/alloc_count.h"
 #include "tests/testutil.h"
 #include "tests/rtloop/ctl_testlib.h"
-
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t n, size_t m);
-void *__real_realloc(void *p, size_t n);
-void __real_free(void *p);
-void *__wrap_malloc(size_t n);
-void *__wrap_calloc(size_t n, size_t m);
-void *__wrap_realloc(void *p, size_t n);
-void __wrap_free(void *p);
-
-static volatile int counting;
-/* volatile: the compiler assumes malloc() and free() leave our globals alone */
-static volatile long n_malloc, n_calloc, n_realloc, n_free;
-
-void *__wrap_malloc(size_t n)
-{
-	if (counting)
-		n_malloc++;
-	return __real_malloc(n);
-}
-
-void *__wrap_calloc(size_t n, size_t m)
-{
-	if (counting)
-		n_calloc++;
-	return __real_calloc(n, m);
-}
-
-void *__wrap_realloc(void *p, size_t n)
-{
-	if (counting)
-		n_realloc++;
-	return __real_realloc(p, n);
-}
-
-void __wrap_free(void *p)
-{
-	if (counting && p)
-		n_free++;
-	__real_free(p);
-}
-
-static void zero_counts(void)
-{
-	n_malloc = n_calloc = n_realloc = n_free = 0;
-}
-
-static long heap_calls(void)
-{
-	return n_malloc + n_calloc + n_realloc + n_free;
-}
 
 /* The counters do see our allocations (so a zero below means something). */
 static void test_wrap_counts(void **state)
 {
 	(void)state;
 	static void *volatile sink; /* keeps the compiler from eliding the calls */
-	zero_counts();
-	counting = 1;
+	alloc_count_zero();
+	alloc_counting = 1;
 	sink = malloc(32);
 	sink = realloc(sink, 64);
 	free(sink);
 	sink = calloc(2, 8);
 	free(sink);
-	counting = 0;
-	assert_int_equal(n_malloc, 1);
-	assert_int_equal(n_realloc, 1);
-	assert_int_equal(n_calloc, 1);
-	assert_int_equal(n_free, 2);
+	alloc_counting = 0;
+	assert_int_equal(alloc_n_malloc, 1);
+	assert_int_equal(alloc_n_realloc, 1);
+	assert_int_equal(alloc_n_calloc, 1);
+	assert_int_equal(alloc_n_free, 2);
 }
 
 static void osc(struct ct_rig *r, double t, double *w2, double *dw2)
@@ -123,16 +73,16 @@ static void test_step_never_allocates(void **state)
 	bad.control.period_s = 0.002;
 
 	struct ct_rig r;
-	zero_counts();
-	counting = 1;
+	alloc_count_zero();
+	alloc_counting = 1;
 	ct_rig_init(&r, &p, 1e-4);
-	counting = 0;
-	assert_int_equal(n_malloc + n_calloc, 1); /* one block for everything */
-	assert_int_equal(n_realloc + n_free, 0);
+	alloc_counting = 0;
+	assert_int_equal(alloc_n_malloc + alloc_n_calloc, 1); /* one block for everything */
+	assert_int_equal(alloc_n_realloc + alloc_n_free, 0);
 	r.downhole = osc;
 
-	zero_counts();
-	counting = 1;
+	alloc_count_zero();
+	alloc_counting = 1;
 	req(&r, (struct ctl_request){ .kind = CTL_REQ_MODE, .mode = CTL_MODE_FEEDBACK }); /* refused */
 	req(&r, (struct ctl_request){ .kind = CTL_REQ_MODE, .mode = CTL_MODE_OPEN_LOOP });
 	req(&r, (struct ctl_request){ .kind = CTL_REQ_FEED, .value = 1e-4 });
@@ -169,24 +119,24 @@ static void test_step_never_allocates(void **state)
 	ct_rig_run(&r, 1);
 	req(&r, (struct ctl_request){ .kind = CTL_REQ_ESTOP });
 	ct_rig_run(&r, 3);
-	counting = 0;
+	alloc_counting = 0;
 
 	assert_int_equal(r.out.safety, CTL_SAFETY_TRIPPED);
 	assert_int_equal(r.out.trips, 2);
 	size_t n;
 	ctl_controller_sweep_table(r.c, &n);
 	assert_int_equal(n, 4);
-	if (heap_calls())
+	if (alloc_count_total())
 		print_error("heap calls in the cycle: malloc %ld calloc %ld realloc %ld free %ld\n",
-			    n_malloc, n_calloc, n_realloc, n_free);
-	assert_int_equal(heap_calls(), 0);
+			    alloc_n_malloc, alloc_n_calloc, alloc_n_realloc, alloc_n_free);
+	assert_int_equal(alloc_count_total(), 0);
 
-	zero_counts();
-	counting = 1;
+	alloc_count_zero();
+	alloc_counting = 1;
 	ct_rig_free(&r);
-	counting = 0;
-	assert_int_equal(n_free, 1);
-	assert_int_equal(n_malloc + n_calloc + n_realloc, 0);
+	alloc_counting = 0;
+	assert_int_equal(alloc_n_free, 1);
+	assert_int_equal(alloc_n_malloc + alloc_n_calloc + alloc_n_realloc, 0);
 }
 
 int main(void)

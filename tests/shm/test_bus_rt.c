@@ -16,39 +16,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tests/alloc_count.h"
 #include "tests/testutil.h"
-
-static volatile unsigned long alloc_calls;
-
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t a, size_t b);
-void *__real_realloc(void *p, size_t n);
-void __real_free(void *p);
-void *__wrap_malloc(size_t n);
-void *__wrap_calloc(size_t a, size_t b);
-void *__wrap_realloc(void *p, size_t n);
-void __wrap_free(void *p);
-
-void *__wrap_malloc(size_t n)
-{
-	alloc_calls++;
-	return __real_malloc(n);
-}
-void *__wrap_calloc(size_t a, size_t b)
-{
-	alloc_calls++;
-	return __real_calloc(a, b);
-}
-void *__wrap_realloc(void *p, size_t n)
-{
-	alloc_calls++;
-	return __real_realloc(p, n);
-}
-void __wrap_free(void *p)
-{
-	alloc_calls++;
-	__real_free(p);
-}
 
 struct verdict {
 	unsigned long allocs;
@@ -67,7 +36,8 @@ static void child(const char *inst, int fd)
 	struct tu_rec rec, out;
 	struct verdict v = { 0 };
 	int64_t t = bus_now_ns();
-	unsigned long before = alloc_calls;
+	alloc_count_zero();
+	alloc_counting = 1;
 	if (prctl(PR_SET_SECCOMP, SECCOMP_MODE_STRICT) != 0)
 		syscall(SYS_exit, 3);
 	/* from here on any other system call is fatal */
@@ -88,7 +58,8 @@ static void child(const char *inst, int fd)
 		v.stale_seen += bus_reader_stale(r, t + (int64_t)i + 1000, 100);
 		(void)bus_reader_heartbeat_ns(r);
 	}
-	v.allocs = alloc_calls - before;
+	alloc_counting = 0;
+	v.allocs = (unsigned long)alloc_count_total();
 	if (write(fd, &v, sizeof v) != (ssize_t)sizeof v)
 		syscall(SYS_exit, 4);
 	syscall(SYS_exit, 0);
