@@ -1,0 +1,11 @@
+# drivers/xbee/xbee_codec.mk - the pure XBee codecs (API frames, receive
+# frame types, the down-hole payload), shared by xbeed and rigsim.
+
+XBEE_CODEC_SRC := drivers/xbee/xbee_frame.c drivers/xbee/xbee_rx.c drivers/xbee/downhole.c
+LIBXBEE := $(LIB)/libxbee.a
+LIBS += $(LIBXBEE)
+
+$(LIBXBEE): $(patsubst %.c,$(OBJ)/%.o,$(XBEE_CODEC_SRC))
+	@mkdir -p $(@D)
+	$(say) AR $@
+	$(Q)$(AR) rcs $@ $^

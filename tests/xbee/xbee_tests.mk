@@ -1,0 +1,4 @@
+# tests/xbee/xbee_tests.mk - the XBee codecs' tests.
+
+$(eval $(call test_prog,test_xbee_codec,tests/xbee/test_xbee_codec.c,$(LIBXBEE),-lm))
+TESTS += test_xbee_codec
