@@ -11,6 +11,7 @@ pkgs=(
 	libinih-dev           # INI configuration files
 	libgsl-dev            # polynomial roots, root finding, least squares (rigtune, rigfit)
 	gnuplot-nox           # PNG plots (rigtune, rigfit)
+	libgpiod-dev          # stepperd: GPIO lines through libgpiod (v1 API)
 )
 
 missing=()

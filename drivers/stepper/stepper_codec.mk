@@ -9,3 +9,14 @@ $(LIBSTEPGEN): $(patsubst %.c,$(OBJ)/%.o,$(STEPPER_CODEC_SRC))
 	@mkdir -p $(@D)
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
+
+# The GPIO transport: libgpiod (hardware) or the emulator's virtual chip.
+GPIO_PORT_SRC := drivers/stepper/gpio_hw.c drivers/stepper/gpio_virtual.c
+LIBGPIOPORT := $(LIB)/libgpioport.a
+LIBS += $(LIBGPIOPORT)
+GPIO_LDLIBS := -lgpiod
+
+$(LIBGPIOPORT): $(patsubst %.c,$(OBJ)/%.o,$(GPIO_PORT_SRC))
+	@mkdir -p $(@D)
+	$(say) AR $@
+	$(Q)$(AR) rcs $@ $^

@@ -1,0 +1,107 @@
+/*
+ * gpio_hw.c - the hardware transport of gpio_port.h through libgpiod's v1
+ * API: the three outputs requested as one bulk (one ioctl per set), the two
+ * limit inputs as another (one ioctl per get). Invariant: the lines are
+ * requested at open, all outputs low (disabled), and released at close.
+ */
+#include <errno.h>
+#include <gpiod.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drivers/stepper/gpio_port.h"
+
+struct hport {
+	struct gpiod_chip *chip;
+	struct gpiod_line_bulk out, in;
+	bool active_low;
+};
+
+static int hset(struct gpio_port *p, uint32_t outputs, int64_t now_ns)
+{
+	(void)now_ns;
+	struct hport *h = p->impl;
+	if (outputs == p->last_out)
+		return 0;
+	int v[3] = { !!(outputs & GPIO_OUT_STEP), !!(outputs & GPIO_OUT_DIR),
+		     !!(outputs & GPIO_OUT_ENABLE) };
+	if (gpiod_line_set_value_bulk(&h->out, v) < 0)
+		return -errno;
+	p->last_out = outputs;
+	return 0;
+}
+
+static int hget(struct gpio_port *p, uint32_t *inputs)
+{
+	struct hport *h = p->impl;
+	int v[2];
+	*inputs = 0;
+	if (gpiod_line_get_value_bulk(&h->in, v) < 0)
+		return -errno;
+	bool lo = v[0] != 0, up = v[1] != 0;
+	if (h->active_low) {
+		lo = !lo;
+		up = !up;
+	}
+	*inputs = (lo ? GPIO_IN_LIMIT_LOWER : 0) | (up ? GPIO_IN_LIMIT_UPPER : 0);
+	return 0;
+}
+
+static void hclose(struct gpio_port *p)
+{
+	struct hport *h = p->impl;
+	gpiod_line_release_bulk(&h->out);
+	gpiod_line_release_bulk(&h->in);
+	gpiod_chip_close(h->chip);
+	free(h);
+	p->impl = NULL;
+}
+
+static const struct gpio_port_ops hops = { hset, hget, hclose };
+
+int gpio_port_open_hw(struct gpio_port *p, const struct gpio_hw_cfg *cfg, const char *consumer,
+		      char err[GPIO_ERR_MAX])
+{
+	struct hport *h = calloc(1, sizeof *h);
+	if (!h) {
+		snprintf(err, GPIO_ERR_MAX, "GPIO: out of memory");
+		return -1;
+	}
+	h->active_low = cfg->limits_active_low;
+	h->chip = gpiod_chip_open_lookup(cfg->chip);
+	if (!h->chip) {
+		snprintf(err, GPIO_ERR_MAX,
+			 "GPIO chip \"%s\": cannot open: %s (check stepperd.gpio_chip and that "
+			 "the user may open /dev/gpiochip*)",
+			 cfg->chip, strerror(errno));
+		free(h);
+		return -1;
+	}
+	unsigned outs[3] = { cfg->step, cfg->dir, cfg->enable };
+	unsigned ins[2] = { cfg->limit_lower, cfg->limit_upper };
+	int zeros[3] = { 0, 0, 0 };
+	if (gpiod_chip_get_lines(h->chip, outs, 3, &h->out) < 0 ||
+	    gpiod_line_request_bulk_output(&h->out, consumer, zeros) < 0) {
+		snprintf(err, GPIO_ERR_MAX,
+			 "GPIO chip \"%s\": output lines %u, %u, %u: %s (busy or no such line: "
+			 "check stepperd.step_line, dir_line, enable_line)",
+			 cfg->chip, outs[0], outs[1], outs[2], strerror(errno));
+		gpiod_chip_close(h->chip);
+		free(h);
+		return -1;
+	}
+	if (gpiod_chip_get_lines(h->chip, ins, 2, &h->in) < 0 ||
+	    gpiod_line_request_bulk_input(&h->in, consumer) < 0) {
+		snprintf(err, GPIO_ERR_MAX,
+			 "GPIO chip \"%s\": input lines %u, %u: %s (check stepperd.limit_lower_line, "
+			 "limit_upper_line)",
+			 cfg->chip, ins[0], ins[1], strerror(errno));
+		gpiod_line_release_bulk(&h->out);
+		gpiod_chip_close(h->chip);
+		free(h);
+		return -1;
+	}
+	*p = (struct gpio_port){ .ops = &hops, .impl = h, .last_out = 0 };
+	return 0;
+}
