@@ -12,6 +12,7 @@ pkgs=(
 	libgsl-dev            # polynomial roots, root finding, least squares (rigtune, rigfit)
 	gnuplot-nox           # PNG plots (rigtune, rigfit)
 	libgpiod-dev          # stepperd: GPIO lines through libgpiod (v1 API)
+	liburing-dev          # xbeed and the CAN drivers: I/O through io_uring
 )
 
 missing=()

@@ -9,3 +9,13 @@ $(LIBXBEE): $(patsubst %.c,$(OBJ)/%.o,$(XBEE_CODEC_SRC))
 	@mkdir -p $(@D)
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
+
+# xbeed's serial port through io_uring (not pure: I/O).
+LIBSERIAL := $(LIB)/libseriallink.a
+LIBS += $(LIBSERIAL)
+SERIAL_LDLIBS := -luring
+
+$(LIBSERIAL): $(OBJ)/drivers/xbee/serial_link.o
+	@mkdir -p $(@D)
+	$(say) AR $@
+	$(Q)$(AR) rcs $@ $^

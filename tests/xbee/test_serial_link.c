@@ -1,0 +1,141 @@
+/*
+ * test_serial_link.c - xbeed's serial port on a pty standing in for a USB
+ * serial adapter: bytes written at the far end arrive through io_uring, in
+ * order and complete; closing the far end (the adapter unplugged) is
+ * reported as lost, reopening fails while the device is gone and succeeds
+ * once it is back (the symlink the config names points at a new pty),
+ * without the link being set up again. Bad rates and non-tty devices are
+ * refused with their reason.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <pty.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "drivers/xbee/serial_link.h"
+#include "tests/testutil.h"
+
+struct seen {
+	uint8_t bytes[8192];
+	size_t n;
+	int opened, lost, failed;
+	char last[SERIAL_ERR_MAX];
+};
+
+static void on_bytes(void *arg, const uint8_t *b, size_t n)
+{
+	struct seen *s = arg;
+	if (s->n + n <= sizeof s->bytes)
+		memcpy(s->bytes + s->n, b, n);
+	s->n += n;
+}
+
+static void on_event(void *arg, enum serial_event ev, const char *msg)
+{
+	struct seen *s = arg;
+	s->opened += ev == SERIAL_OPENED;
+	s->lost += ev == SERIAL_LOST;
+	s->failed += ev == SERIAL_OPEN_FAILED;
+	snprintf(s->last, sizeof s->last, "%s", msg);
+}
+
+/* A pty whose slave the link path points at; returns the master. */
+static int new_pty(const char *link)
+{
+	int master, slave;
+	char name[128];
+	assert_int_equal(openpty(&master, &slave, name, NULL, NULL), 0);
+	close(slave); /* the link opens it by name */
+	unlink(link);
+	assert_int_equal(symlink(name, link), 0);
+	return master;
+}
+
+static void run_until(struct serial_link *l, struct seen *s, int *counter, int want, int max_ms)
+{
+	for (int t = 0; t < max_ms && *counter < want; t += 20)
+		assert_int_equal(serial_link_run(l, 20), 0);
+	(void)s;
+}
+
+static void test_bytes_loss_and_reopen(void **state)
+{
+	(void)state;
+	char link[64];
+	snprintf(link, sizeof link, "/tmp/rtrig-xbee-test.%d", (int)getpid());
+	int master = new_pty(link);
+	static struct seen s;
+	struct serial_link l;
+	char err[SERIAL_ERR_MAX];
+	assert_int_equal(serial_link_init(&l, link, 115200, on_bytes, on_event, &s, err), 0);
+	assert_int_equal(s.opened, 1);
+
+	uint8_t out[3000];
+	for (size_t i = 0; i < sizeof out; i++)
+		out[i] = (uint8_t)(i * 13);
+	for (size_t at = 0; at < sizeof out;) {
+		ssize_t w = write(master, out + at, sizeof out - at > 500 ? 500 : sizeof out - at);
+		assert_true(w > 0);
+		at += (size_t)w;
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	}
+	size_t want = sizeof out;
+	for (int t = 0; t < 2000 && s.n < want; t += 10)
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	assert_int_equal(s.n, want);
+	assert_memory_equal(s.bytes, out, want);
+
+	/* unplugged */
+	close(master);
+	run_until(&l, &s, &s.lost, 1, 2000);
+	assert_int_equal(s.lost, 1);
+	assert_non_null(strstr(s.last, link));
+	run_until(&l, &s, &s.failed, 1, 2000); /* the device node is gone */
+	assert_true(s.failed >= 1);
+	assert_non_null(strstr(s.last, "cannot open"));
+
+	/* plugged back in */
+	master = new_pty(link);
+	run_until(&l, &s, &s.opened, 2, 10000);
+	assert_int_equal(s.opened, 2);
+	assert_int_equal(write(master, "again", 5), 5);
+	size_t before = s.n;
+	for (int t = 0; t < 2000 && s.n < before + 5; t += 10)
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	assert_int_equal(s.n, before + 5);
+	assert_memory_equal(s.bytes + before, "again", 5);
+	assert_int_equal(l.opens, 2);
+	assert_int_equal(l.losses, 1);
+	serial_link_close(&l);
+	close(master);
+	unlink(link);
+}
+
+static void test_refusals(void **state)
+{
+	(void)state;
+	static struct seen s;
+	struct serial_link l;
+	char err[SERIAL_ERR_MAX];
+	assert_int_equal(serial_link_init(&l, "/dev/null", 12345, on_bytes, on_event, &s, err), -1);
+	assert_non_null(strstr(err, "12345 baud: not a supported rate"));
+	assert_int_equal(serial_link_init(&l, "/dev/null", 9600, on_bytes, on_event, &s, err), 0);
+	assert_int_equal(s.failed, 1);
+	assert_non_null(strstr(s.last, "/dev/null: not a serial port"));
+	serial_link_close(&l);
+	assert_int_equal(serial_speed(115200), B115200);
+	assert_int_equal(serial_speed(100), 0);
+}
+
+int main(void)
+{
+	tu_filter_from_env();
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_bytes_loss_and_reopen),
+		cmocka_unit_test(test_refusals),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
