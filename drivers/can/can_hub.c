@@ -1,0 +1,149 @@
+/*
+ * can_hub.c - the emulator's CAN hub (see can_hub.h).
+ */
+#include <errno.h>
+#include <poll.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "drivers/can/can_hub.h"
+
+static int64_t mono_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX])
+{
+	memset(h, 0, sizeof *h);
+	h->listen_fd = -1;
+	struct sockaddr_un a = { .sun_family = AF_UNIX };
+	if (strlen(path) >= sizeof a.sun_path) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %.60s...: path too long", path);
+		return -1;
+	}
+	memcpy(a.sun_path, path, strlen(path) + 1);
+	snprintf(h->path, sizeof h->path, "%s", path);
+	int fd = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+	if (fd < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: socket: %s", path, strerror(errno));
+		return -1;
+	}
+	struct stat st;
+	if (lstat(path, &st) == 0 && S_ISSOCK(st.st_mode) && unlink(path) < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot remove the old socket: %s", path,
+			 strerror(errno));
+		close(fd);
+		return -1;
+	}
+	if (bind(fd, (struct sockaddr *)&a, sizeof a) < 0 || listen(fd, 16) < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot listen: %s", path, strerror(errno));
+		close(fd);
+		return -1;
+	}
+	h->listen_fd = fd;
+	return 0;
+}
+
+static void drop_client(struct can_hub *h, int i)
+{
+	close(h->fds[i]);
+	h->fds[i] = h->fds[h->nclients - 1];
+	h->dropped[i] = h->dropped[h->nclients - 1];
+	__atomic_store_n(&h->nclients, h->nclients - 1, __ATOMIC_RELAXED);
+}
+
+static void relay(struct can_hub *h, int from, struct can_hub_msg *m)
+{
+	m->t_ns = mono_ns();
+	h->frames++;
+	for (int j = 0; j < h->nclients; j++) {
+		if (j == from)
+			continue;
+		ssize_t n = send(h->fds[j], m, sizeof *m, MSG_DONTWAIT | MSG_NOSIGNAL);
+		if (n != (ssize_t)sizeof *m) {
+			h->dropped[j]++;
+			h->dropped_total++;
+		}
+	}
+}
+
+void can_hub_inject(struct can_hub *h, const struct can_frame *f)
+{
+	struct can_hub_msg m = { .frame = *f };
+	relay(h, -1, &m);
+}
+
+int can_hub_run(struct can_hub *h, int timeout_ms)
+{
+	int64_t deadline = mono_ns() + (int64_t)timeout_ms * 1000000;
+	for (;;) {
+		struct pollfd pf[CAN_HUB_MAX_CLIENTS + 1];
+		pf[0] = (struct pollfd){ .fd = h->listen_fd, .events = POLLIN };
+		for (int i = 0; i < h->nclients; i++)
+			pf[i + 1] = (struct pollfd){ .fd = h->fds[i], .events = POLLIN };
+		int64_t left = deadline - mono_ns();
+		if (left < 0)
+			left = 0;
+		int rc = poll(pf, (nfds_t)h->nclients + 1, (int)(left / 1000000));
+		if (rc < 0) {
+			if (errno == EINTR)
+				continue;
+			return -errno;
+		}
+		if (rc == 0)
+			return 0;
+		/* clients first, from the last so drop_client keeps indices valid */
+		for (int i = h->nclients - 1; i >= 0; i--) {
+			if (!(pf[i + 1].revents & (POLLIN | POLLHUP | POLLERR)))
+				continue;
+			struct can_hub_msg m;
+			ssize_t n = recv(h->fds[i], &m, sizeof m, MSG_DONTWAIT);
+			if (n == (ssize_t)sizeof m)
+				relay(h, i, &m);
+			else if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR))
+				drop_client(h, i);
+			/* a short message is not a frame: ignored */
+		}
+		if (pf[0].revents & POLLIN) {
+			int fd = accept4(h->listen_fd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
+			if (fd >= 0) {
+				if (h->nclients == CAN_HUB_MAX_CLIENTS) {
+					close(fd);
+					h->refused_clients++;
+				} else {
+					h->dropped[h->nclients] = 0;
+					h->fds[h->nclients] = fd;
+					__atomic_store_n(&h->nclients, h->nclients + 1,
+							 __ATOMIC_RELAXED);
+				}
+			}
+		}
+		if (mono_ns() >= deadline)
+			return 0;
+	}
+}
+
+int can_hub_clients(const struct can_hub *h)
+{
+	return __atomic_load_n(&h->nclients, __ATOMIC_RELAXED);
+}
+
+void can_hub_close(struct can_hub *h)
+{
+	for (int i = 0; i < h->nclients; i++)
+		close(h->fds[i]);
+	h->nclients = 0;
+	if (h->listen_fd >= 0) {
+		close(h->listen_fd);
+		unlink(h->path);
+	}
+	h->listen_fd = -1;
+}

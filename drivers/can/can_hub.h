@@ -1,0 +1,42 @@
+/*
+ * can_hub.h - the emulator's CAN bus for kernels without CAN: a Unix
+ * SOCK_SEQPACKET socket on which every client's frame (a struct
+ * can_hub_msg) is stamped with the hub's CLOCK_MONOTONIC time and sent to
+ * every other client, as a CAN bus delivers to every other node. rigsim
+ * runs it; `build/bin/canhub PATH` runs one alone.
+ *
+ * Invariants: the hub never blocks on a client: a client whose socket is
+ * full misses that frame (counted per client, like a controller's receive
+ * overflow); a client that goes away is dropped; at most CAN_HUB_MAX_CLIENTS.
+ */
+#ifndef RTRIG_DRIVERS_CAN_HUB_H
+#define RTRIG_DRIVERS_CAN_HUB_H
+
+#include <stdint.h>
+
+#include "drivers/can/can_port.h"
+
+#define CAN_HUB_MAX_CLIENTS 32
+
+struct can_hub {
+	int listen_fd;
+	int fds[CAN_HUB_MAX_CLIENTS];
+	uint64_t dropped[CAN_HUB_MAX_CLIENTS];
+	int nclients;
+	uint64_t frames, dropped_total, refused_clients;
+	char path[108];
+};
+
+/* Listens on path (replacing a stale socket file). 0, or -1 with err. */
+int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX]);
+/* Serves for up to timeout_ms (accepts, relays). 0, or -errno. */
+int can_hub_run(struct can_hub *h, int timeout_ms);
+/* Sends a frame from the hub itself to every client (fault injection);
+ * call it from the thread that runs the hub. */
+void can_hub_inject(struct can_hub *h, const struct can_frame *f);
+/* Clients connected now; safe from another thread than the hub's (the
+ * count is stored atomically, a value, not a synchronisation point). */
+int can_hub_clients(const struct can_hub *h);
+void can_hub_close(struct can_hub *h);
+
+#endif

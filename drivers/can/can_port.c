@@ -1,0 +1,223 @@
+/*
+ * can_port.c - the two CAN transports (see can_port.h).
+ */
+#include <errno.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "drivers/can/can_port.h"
+
+static int64_t clock_ns(clockid_t c)
+{
+	struct timespec ts;
+	clock_gettime(c, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static int open_socketcan(struct can_port *p, const char *ifname, char err[CAN_PORT_ERR_MAX])
+{
+	int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+	if (fd < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX,
+			 "CAN %s: cannot open a CAN socket: %s%s", ifname, strerror(errno),
+			 errno == EAFNOSUPPORT ? " (this kernel has no CAN: for the emulated rig "
+						 "use interface = hub:PATH)"
+					       : "");
+		return -1;
+	}
+	struct ifreq ifr;
+	memset(&ifr, 0, sizeof ifr);
+	snprintf(ifr.ifr_name, sizeof ifr.ifr_name, "%s", ifname);
+	if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN %s: no such interface: %s (ip link show?)",
+			 ifname, strerror(errno));
+		goto fail;
+	}
+	struct sockaddr_can addr = { .can_family = AF_CAN, .can_ifindex = ifr.ifr_ifindex };
+	can_err_mask_t emask = CAN_ERR_MASK;
+	int on = 1;
+	if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0 ||
+	    (p->nfilters && setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, p->filters,
+				       (socklen_t)(p->nfilters * sizeof p->filters[0])) < 0) ||
+	    setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &emask, sizeof emask) < 0 ||
+	    setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN %s: cannot set up the socket: %s", ifname,
+			 strerror(errno));
+		goto fail;
+	}
+	p->fd = fd;
+	p->kind = CAN_PORT_SOCKETCAN;
+	return 0;
+fail:
+	close(fd);
+	return -1;
+}
+
+static int open_hub(struct can_port *p, const char *path, char err[CAN_PORT_ERR_MAX])
+{
+	struct sockaddr_un a = { .sun_family = AF_UNIX };
+	if (strlen(path) >= sizeof a.sun_path) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %.60s...: path too long", path);
+		return -1;
+	}
+	memcpy(a.sun_path, path, strlen(path) + 1);
+	int fd = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+	if (fd < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: socket: %s", path, strerror(errno));
+		return -1;
+	}
+	if (connect(fd, (struct sockaddr *)&a, sizeof a) < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot connect: %s (is rigsim running?)",
+			 path, strerror(errno));
+		close(fd);
+		return -1;
+	}
+	p->fd = fd;
+	p->kind = CAN_PORT_HUB;
+	return 0;
+}
+
+int can_port_open(struct can_port *p, const char *ifname, const struct can_filter *flt,
+		  size_t nflt, char err[CAN_PORT_ERR_MAX])
+{
+	memset(p, 0, sizeof *p);
+	p->fd = -1;
+	if (nflt > CAN_PORT_MAX_FILTERS) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN %s: %zu filters, at most %d", ifname, nflt,
+			 CAN_PORT_MAX_FILTERS);
+		return -1;
+	}
+	if (nflt)
+		memcpy(p->filters, flt, nflt * sizeof *flt);
+	p->nfilters = nflt;
+	snprintf(p->name, sizeof p->name, "%s", ifname);
+	if (!strncmp(ifname, CAN_HUB_PREFIX, strlen(CAN_HUB_PREFIX)))
+		return open_hub(p, ifname + strlen(CAN_HUB_PREFIX), err);
+	return open_socketcan(p, ifname, err);
+}
+
+void can_port_close(struct can_port *p)
+{
+	if (p->fd >= 0)
+		close(p->fd);
+	p->fd = -1;
+}
+
+int can_port_accepts(const struct can_port *p, const struct can_frame *f)
+{
+	if (p->nfilters == 0 || (f->can_id & CAN_ERR_FLAG))
+		return 1;
+	for (size_t i = 0; i < p->nfilters; i++) {
+		int match = (f->can_id & p->filters[i].can_mask) ==
+			    (p->filters[i].can_id & p->filters[i].can_mask);
+		if (p->filters[i].can_id & CAN_INV_FILTER)
+			match = !match;
+		if (match)
+			return 1;
+	}
+	return 0;
+}
+
+int can_port_send(struct can_port *p, const struct can_frame *f)
+{
+	ssize_t n;
+	size_t want;
+	if (p->kind == CAN_PORT_HUB) {
+		struct can_hub_msg m = { .frame = *f, .t_ns = clock_ns(CLOCK_MONOTONIC) };
+		want = sizeof m;
+		n = send(p->fd, &m, sizeof m, MSG_DONTWAIT | MSG_NOSIGNAL);
+	} else {
+		want = sizeof *f;
+		n = send(p->fd, f, sizeof *f, MSG_DONTWAIT | MSG_NOSIGNAL);
+	}
+	if (n < 0) {
+		if (errno == EAGAIN || errno == ENOBUFS) {
+			p->tx_full++;
+			return -EAGAIN;
+		}
+		return -errno;
+	}
+	if ((size_t)n != want)
+		return -EIO;
+	p->tx++;
+	return 0;
+}
+
+static void slot_setup(struct can_port *p, struct can_rx_slot *s)
+{
+	memset(&s->msg, 0, sizeof s->msg);
+	s->iov.iov_base = &s->buf;
+	s->iov.iov_len = p->kind == CAN_PORT_HUB ? sizeof s->buf.hub : sizeof s->buf.frame;
+	s->msg.msg_iov = &s->iov;
+	s->msg.msg_iovlen = 1;
+	s->msg.msg_control = s->cmsg;
+	s->msg.msg_controllen = sizeof s->cmsg;
+}
+
+/* The frame and its monotonic time from a completed receive of n bytes. */
+static int slot_finish(struct can_port *p, struct can_rx_slot *s, ssize_t n, struct can_frame *f,
+		       int64_t *t_ns)
+{
+	if (p->kind == CAN_PORT_HUB) {
+		if (n == 0)
+			return -ECONNRESET;
+		if ((size_t)n != sizeof s->buf.hub)
+			return -EPROTO;
+		*f = s->buf.hub.frame;
+		*t_ns = s->buf.hub.t_ns;
+	} else {
+		if ((size_t)n != sizeof s->buf.frame)
+			return -EPROTO;
+		*f = s->buf.frame;
+		*t_ns = clock_ns(CLOCK_MONOTONIC);
+		for (struct cmsghdr *c = CMSG_FIRSTHDR(&s->msg); c; c = CMSG_NXTHDR(&s->msg, c))
+			if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
+				struct timespec ts;
+				memcpy(&ts, CMSG_DATA(c), sizeof ts);
+				/* the kernel stamps in CLOCK_REALTIME: move it to our base */
+				int64_t real = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+				*t_ns += real - clock_ns(CLOCK_REALTIME);
+			}
+	}
+	if (!can_port_accepts(p, f)) {
+		p->filtered++;
+		return 0;
+	}
+	p->rx++;
+	return 1;
+}
+
+int can_port_recv(struct can_port *p, struct can_frame *f, int64_t *t_ns)
+{
+	struct can_rx_slot s;
+	for (;;) {
+		slot_setup(p, &s);
+		ssize_t n = recvmsg(p->fd, &s.msg, MSG_DONTWAIT);
+		if (n < 0)
+			return errno == EAGAIN ? 0 : -errno;
+		int rc = slot_finish(p, &s, n, f, t_ns);
+		if (rc != 0)
+			return rc;
+		/* filtered out: look at the next one */
+	}
+}
+
+void can_port_prep_recv(struct can_port *p, struct io_uring_sqe *sqe, struct can_rx_slot *s)
+{
+	slot_setup(p, s);
+	io_uring_prep_recvmsg(sqe, p->fd, &s->msg, 0);
+}
+
+int can_port_complete_recv(struct can_port *p, struct can_rx_slot *s, int res,
+			   struct can_frame *f, int64_t *t_ns)
+{
+	if (res < 0)
+		return res;
+	return slot_finish(p, s, res, f, t_ns);
+}
