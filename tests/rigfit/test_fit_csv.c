@@ -1,0 +1,254 @@
+/*
+ * test_fit_csv.c - rigfit's CSV reader and column mapping, and the
+ * program's refusals: a missing column, a bad number, an empty file, a
+ * short row, a duplicate column, a file with only comments, binary data,
+ * each with "file:line: column NAME: ..."; mappings with units converted
+ * to SI and bad mappings refused; and through the binary, the exit status
+ * (0 ok, 1 no usable data, 2 usage or input error), --help on every verb,
+ * and a plot without gnuplot failing clearly while the report is printed.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tests/rigfit/rf_testlib.h"
+#include "tests/testutil.h"
+#include "tools/rigfit/fit_map.h"
+
+#ifndef RIGFIT_BIN
+#error "RIGFIT_BIN must name the rigfit program"
+#endif
+
+static const struct fit_csv_req REQ[] = {
+	{ "t_s", "t_s", 1, true, false },
+	{ "tob_nm", "tob_nm", 1, true, false },
+	{ "wob_n", "wob_n", 1, false, true },
+};
+
+/* Reading text must fail with "path:line: why..." (line 0: "path: why"). */
+static void expect_refusal(const char *text, int line, const char *why)
+{
+	const char *p = rf_write("in.csv", text);
+	struct fit_csv t;
+	char err[FIT_ERR_MAX];
+	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), -1);
+	assert_int_equal(t.nrows, 0);
+	assert_null(t.col[0]);
+	char want[256];
+	if (line)
+		snprintf(want, sizeof want, "%s:%d: %s", p, line, why);
+	else
+		snprintf(want, sizeof want, "%s: %s", p, why);
+	if (strncmp(err, want, strlen(want)))
+		fail_msg("got \"%s\", want it to start with \"%s\"", err, want);
+}
+
+static void test_reader_refusals(void **state)
+{
+	(void)state;
+	expect_refusal("# a comment\nt_s,wob_n\n0,1\n", 2, "column tob_nm: no such column");
+	expect_refusal("t_s,tob_nm\n0,0.1\n0.1,x\n", 3,
+		       "column tob_nm: expected a number, got \"x\"");
+	expect_refusal("t_s,tob_nm\n0,0.1\n0.1,1e999\n", 3, "column tob_nm: expected a finite number");
+	expect_refusal("t_s,tob_nm\n0,nan\n", 2, "column tob_nm: expected a finite number");
+	expect_refusal("t_s,tob_nm\n0,\n", 2, "column tob_nm: expected a number, got \"\"");
+	expect_refusal("", 0, "empty file (no header line)");
+	expect_refusal("# only\n# comments\n\n", 0, "no header line (only comments)");
+	expect_refusal("t_s,tob_nm\n0,0.1\n0.1\n", 3, "1 fields, the header (line 1) has 2");
+	expect_refusal("t_s,tob_nm,t_s\n0,1,2\n", 1, "column t_s appears twice");
+	/* a NUL byte inside line 3 */
+	static const char bin[] = "t_s,tob_nm\n0,0.1\n0.1,0.\0002\n";
+	const char *b = rf_tmp("bin.csv");
+	FILE *f = fopen(b, "w");
+	assert_non_null(f);
+	assert_int_equal(fwrite(bin, 1, sizeof bin - 1, f), sizeof bin - 1);
+	assert_int_equal(fclose(f), 0);
+	struct fit_csv tb;
+	char eb[FIT_ERR_MAX], wb[256];
+	assert_int_equal(fit_csv_read(b, REQ, 3, &tb, eb), -1);
+	snprintf(wb, sizeof wb, "%s:3: binary data", b);
+	if (strncmp(eb, wb, strlen(wb)))
+		fail_msg("got \"%s\", want \"%s...\"", eb, wb);
+	const char *p = rf_tmp("absent.csv");
+	struct fit_csv t;
+	char err[FIT_ERR_MAX];
+	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), -1);
+	assert_non_null(strstr(err, "cannot open"));
+	rf_cleanup();
+}
+
+static void test_reader_reads(void **state)
+{
+	(void)state;
+	/* comments, CRLF, spaces, a text column, an empty optional field, a
+	 * subnormal (rigsim writes decaying values down to 5e-324) */
+	const char *p = rf_write("ok.csv", "# rigsim\r\n t_s , phase,tob_nm,wob_n\r\n"
+					   "0.0,a,0.5,\r\n0.001, b ,4.94e-323,2\r\n\r\n");
+	struct fit_csv t;
+	char err[FIT_ERR_MAX];
+	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), 0);
+	assert_int_equal(t.nrows, 2);
+	assert_int_equal(t.header_line, 2);
+	assert_int_equal(t.line[1], 4);
+	assert_true(t.col[1][0] == 0.5 && t.col[1][1] > 0 && t.col[1][1] < 1e-300);
+	assert_true(isnan(t.col[2][0]) && t.col[2][1] == 2);
+	fit_csv_free(&t);
+	/* an optional column may be absent; a header without rows is not an error */
+	p = rf_write("ok.csv", "t_s,tob_nm\n");
+	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), 0);
+	assert_int_equal(t.nrows, 0);
+	assert_null(t.col[2]);
+	fit_csv_free(&t);
+	rf_cleanup();
+}
+
+static void test_mapping(void **state)
+{
+	(void)state;
+	struct fit_map m;
+	char err[FIT_ERR_MAX];
+	fit_map_init(&m);
+	assert_int_equal(fit_map_parse(&m, "omega2_rpm=bit_speed_rpm", err), 0);
+	assert_int_equal(fit_map_parse(&m, "t_ms=time", err), 0);
+	assert_int_equal(fit_map_parse(&m, "omega2_rad_s=x", err), -1);
+	assert_non_null(strstr(err, "omega2_rad_s is already mapped (as omega2_rpm=bit_speed_rpm)"));
+	assert_int_equal(fit_map_parse(&m, "omega2_rmp=x", err), -1);
+	assert_non_null(strstr(err, "unknown logical name \"omega2_rmp\""));
+	assert_non_null(strstr(err, "omega2_rpm"));
+	assert_int_equal(fit_map_parse(&m, "tob_nm", err), -1);
+	assert_non_null(strstr(err, "expected LOGICAL=COLUMN"));
+	assert_int_equal(fit_map_parse(&m, "=x", err), -1);
+	const char *p = rf_write("m.csv", "time,bit_speed_rpm,torque\n1500,60,1\n2500,-30,2\n");
+	const struct fit_col cols[] = {
+		{ FQ_T, "t_s", true, false },
+		{ FQ_OMEGA2, "omega2_rad_s", true, false },
+		{ FQ_TOB, "tob_nm", false, false },
+	};
+	struct fit_csv t;
+	assert_int_equal(fit_map_read(&m, "severity", p, cols, 3, &t, err), 0);
+	assert_true(fabs(t.col[0][0] - 1.5) < 1e-12);               /* ms -> s */
+	assert_true(fabs(t.col[1][0] - 2 * M_PI) < 1e-12);          /* RPM -> rad/s */
+	assert_true(fabs(t.col[1][1] + M_PI) < 1e-12);
+	assert_null(t.col[2]); /* optional default column absent */
+	fit_csv_free(&t);
+	/* a mapped column is required: a typo in its name is an error */
+	assert_int_equal(fit_map_parse(&m, "tob_nm=torq", err), 0);
+	assert_int_equal(fit_map_read(&m, "severity", p, cols, 3, &t, err), -1);
+	assert_non_null(strstr(err, ":1: column torq (tob_nm): no such column"));
+	/* a mapping the verb does not read is refused */
+	fit_map_init(&m);
+	assert_int_equal(fit_map_parse(&m, "windup_deg=w", err), 0);
+	assert_int_equal(fit_map_read(&m, "severity", p, cols, 3, &t, err), -2);
+	assert_non_null(strstr(err, "rigfit severity does not read windup"));
+	rf_cleanup();
+}
+
+static int run(const char *args, char **out, char **err)
+{
+	char cmd[2048];
+	snprintf(cmd, sizeof cmd, "%s %s", RIGFIT_BIN, args);
+	return rf_run(cmd, out, err);
+}
+
+static void expect_status(const char *args, int status, const char *in_stderr)
+{
+	char *out, *err;
+	int st = run(args, &out, &err);
+	if (st != status || (in_stderr && !strstr(err, in_stderr)))
+		fail_msg("rigfit %s: status %d (want %d), stderr \"%s\" (want \"%s\")", args, st,
+			 status, err, in_stderr ? in_stderr : "");
+	free(out);
+	free(err);
+}
+
+static void test_program(void **state)
+{
+	(void)state;
+	char args[1024];
+	expect_status("--help", 0, NULL);
+	expect_status("severity --help", 0, NULL);
+	expect_status("decay --help", 0, NULL);
+	expect_status("", 2, "expected a plateau table");
+	expect_status("--bogus x.csv", 2, NULL);
+	expect_status("a.csv b.csv", 2, "expected one file");
+	expect_status("--min-rpm -3 x.csv", 2, "--min-rpm: expected a number in [0, 100000]");
+	expect_status("severity --map foo=bar x.csv", 2, "unknown logical name \"foo\"");
+	expect_status("decay --signal torque x.csv", 2, "--signal: expected omega2 or windup");
+	expect_status("/nonexistent/p.csv", 2, "/nonexistent/p.csv: cannot open");
+	const char *p = rf_write("bad.csv", "# x\nplateau,wob_n,omega2_rad_s,tob_nm\n0,20,10,0.04\n"
+					    "1,20,x,0.04\n");
+	snprintf(args, sizeof args, "%s", p);
+	char want[256];
+	snprintf(want, sizeof want, "rigfit: %s:4: column omega2_rad_s: expected a number, got \"x\"",
+		 p);
+	expect_status(args, 2, want);
+	p = rf_write("empty.csv", "");
+	snprintf(want, sizeof want, "rigfit: %s: empty file", p);
+	expect_status(p, 2, want);
+	snprintf(args, sizeof args, "severity %s", p);
+	expect_status(args, 2, want);
+	/* a header and no rows: no usable data */
+	p = rf_write("norows.csv", "wob_n,omega2_rad_s,tob_nm\n");
+	expect_status(p, 1, "no data rows");
+	/* all plateaus dropped: the fit fails, each reason is listed */
+	p = rf_write("dropped.csv", "plateau,wob_n,omega2_rad_s,tob_nm,complete\n"
+				    "0,0.2,10,0.001,1\n1,20,0.2,0.05,1\n2,20,10,0.04,0\n"
+				    "3,20,20,0.03,1\n");
+	expect_status(p, 1, "plateau 0 (line 2): off bottom (WOB 0.2 N <= 1 N)");
+	expect_status(p, 1, "plateau 1 (line 3): near zero speed (1.91 RPM < 10 RPM)");
+	expect_status(p, 1, "plateau 2 (line 4): incomplete");
+	expect_status(p, 1, "1 usable plateaus: at least 4 are needed");
+	/* decay on a recording where the top drive never stops */
+	p = rf_write("turning.csv", "t_s,omega2_meas_rad_s,omega1_meas_rad_s\n0,1,3\n0.01,1,3\n"
+				    "0.02,1,3\n");
+	snprintf(args, sizeof args, "decay %s", p);
+	expect_status(args, 1, "the top drive is still turning at the end");
+	/* times that go backwards are an input error */
+	p = rf_write("back.csv", "t_s,omega2_meas_rad_s\n0,1\n1,2\n0.5,3\n");
+	snprintf(args, sizeof args, "severity %s --window 0.1", p);
+	snprintf(want, sizeof want, "%s:4: column t_s: 0.5 is not after the previous row's 1", p);
+	expect_status(args, 2, want);
+	rf_cleanup();
+}
+
+/* A plot without gnuplot: the report is complete, the plot error is clear,
+ * the status is 1 (a file that was asked for was not written). */
+static void test_missing_gnuplot(void **state)
+{
+	(void)state;
+	char csv[4096] = "plateau,wob_n,omega2_rad_s,tob_nm\n";
+	int id = 0;
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 4; j++) {
+			double F = 20 + 40 * i, w = 10 + 15 * j, R = w * 60 / (2 * M_PI);
+			double tau = 0.07 * pow(F, 0.6) * pow(R, -0.49) * (1 - exp(-R / 5));
+			size_t n = strlen(csv);
+			snprintf(csv + n, sizeof csv - n, "%d,%g,%g,%.9g\n", id++, F, w, tau);
+		}
+	const char *p = rf_write("good.csv", csv);
+	char args[1024];
+	snprintf(args, sizeof args, "%s --png %s", p, rf_tmp("plot.png"));
+	char *out, *err, cmd[2048];
+	snprintf(cmd, sizeof cmd, "RIGFIT_GNUPLOT=/nonexistent/gnuplot %s %s", RIGFIT_BIN, args);
+	assert_int_equal(rf_run(cmd, &out, &err), 1);
+	assert_non_null(strstr(err, "plot: /nonexistent/gnuplot not found (install gnuplot-nox)"));
+	assert_non_null(strstr(out, "[rock]\n"));
+	assert_non_null(strstr(out, "weights: none (a plateau has no sample count (n_load))"));
+	free(out);
+	free(err);
+	rf_cleanup();
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_reader_refusals),
+		cmocka_unit_test(test_reader_reads),
+		cmocka_unit_test(test_mapping),
+		cmocka_unit_test(test_program),
+		cmocka_unit_test(test_missing_gnuplot),
+	};
+	tu_filter_from_env();
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

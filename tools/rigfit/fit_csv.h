@@ -1,0 +1,51 @@
+/*
+ * fit_csv.h - rigfit's CSV reader: a table of numbers read by column name.
+ *
+ * File format: any number of leading lines that start with '#' (comments,
+ * also blank lines), one header line of comma-separated column names, then
+ * one row per line with as many fields as the header. CRLF line ends are
+ * accepted. Only the requested columns are parsed (others may hold text,
+ * like rigsim's phase and mode columns); each requested field must be a
+ * finite decimal number (empty fields only where the request allows them:
+ * they read as NaN, rigsim's "signal not in use").
+ *
+ * Invariants
+ *  - All or nothing: on any refusal the table is left empty and err says
+ *    "FILE:LINE: column NAME: problem" (or "FILE: problem" without a line),
+ *    naming the logical quantity too when it differs from the column.
+ *  - Values are multiplied by the request's scale as they are read, so the
+ *    table holds SI units whatever the file used.
+ *  - line[i] is the file's line number of row i, for later messages.
+ */
+#ifndef RTRIG_RIGFIT_FIT_CSV_H
+#define RTRIG_RIGFIT_FIT_CSV_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#define FIT_ERR_MAX 512
+#define FIT_CSV_MAX_COLS 32
+
+struct fit_csv_req {
+	const char *logical; /* name in messages, e.g. "omega2_rpm" */
+	const char *column;  /* header name to look for */
+	double scale;        /* multiplies every value (to SI) */
+	bool required;       /* absent column: refusal (else col[] stays NULL) */
+	bool allow_empty;    /* empty field: NaN (else a refusal) */
+};
+
+struct fit_csv {
+	size_t nrows;
+	size_t ncols;            /* requests */
+	double *col[FIT_CSV_MAX_COLS]; /* [nrows] per request, NULL when absent */
+	int *line;               /* [nrows] source line of each row */
+	int header_line;
+};
+
+/* Reads path. 0, or -1 with err (the table is then empty). A header with
+ * no rows is not an error here (nrows = 0): callers decide. */
+int fit_csv_read(const char *path, const struct fit_csv_req *req, size_t nreq,
+		 struct fit_csv *t, char err[FIT_ERR_MAX]);
+void fit_csv_free(struct fit_csv *t);
+
+#endif
