@@ -3,7 +3,8 @@
 # Built on demand only (BENCHES, not TESTS, not `all`); needs CPUs 0 and 1.
 
 BENCH_BUS := $(BUILD)/bench/bench_bus
-BENCH_BUS_SRC := tests/bench/bench_bus.c tests/bench/bench_ckring.c \
+BENCH_BUS_SRC := tests/bench/bench_bus.c tests/bench/bench_busrun.c tests/bench/bench_ckring.c \
+	tests/bench/bench_machine.c \
 	tests/bench/bench_floor.c tests/bench/bench_stats.c tests/bench/bench_util.c
 BENCHES += $(BENCH_BUS)
 

@@ -32,14 +32,14 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include "tests/bench/bench_busrun.h"
+#include "tests/bench/bench_machine.h"
 #include "tests/bench/bench_stats.h"
 #include "tests/bench/bench_util.h"
 
 #define LAT_SAMPLES 1000000u /* per kind (floor, bus, ck_ring), over all rounds */
 #define LAT_ROUNDS 5
 #define LAT_ROUND (LAT_SAMPLES / LAT_ROUNDS) /* 200000 x 2 us: one BENCH_BUSY_NS */
-#define LAT_PERIOD_NS 2000LL
-#define TP_RECORDS 3000000u
 #define NOISE_NS 300000000LL
 #define PROBE_SAMPLES 50000u /* placement probe: round trips before every run */
 #define PROBE_SPREAD 1.30    /* max / min probe beyond which ratios are unreliable */
@@ -50,322 +50,7 @@
 #define TARGET_LAT_RATIO 2.00 /* bus p50 / floor p50, at most */
 #define TARGET_PUB_RATIO 1.10 /* ns per publish, 3 readers / 1 reader, at most */
 
-static char instance[32];
-static int problems; /* records that did not check out, accounting errors */
 
-/* ---- machine facts ---------------------------------------------------- */
-
-/* First line of path, without its newline, or "unknown (<reason>)". */
-static void read_line(const char *path, char *out, size_t len)
-{
-	FILE *f = fopen(path, "r");
-	if (!f) {
-		snprintf(out, len, "unknown (%s: %s)", path, strerror(errno));
-		return;
-	}
-	if (!fgets(out, (int)len, f))
-		snprintf(out, len, "unknown (%s is empty)", path);
-	out[strcspn(out, "\n")] = '\0';
-	if (fclose(f) != 0)
-		snprintf(out, len, "unknown (%s: %s)", path, strerror(errno));
-}
-
-/* CPU model ("model name") and whether the "hypervisor" flag is set. */
-static void cpu_model(char *out, size_t len, int *virt)
-{
-	snprintf(out, len, "unknown (no \"model name\" in /proc/cpuinfo)");
-	*virt = 0;
-	FILE *f = fopen("/proc/cpuinfo", "r");
-	if (!f) {
-		snprintf(out, len, "unknown (/proc/cpuinfo: %s)", strerror(errno));
-		return;
-	}
-	char line[4096];
-	int have_model = 0, have_flags = 0;
-	while ((!have_model || !have_flags) && fgets(line, sizeof line, f)) {
-		char *colon = strchr(line, ':');
-		if (!colon)
-			continue;
-		if (!have_model && strncmp(line, "model name", 10) == 0) {
-			const char *v = colon + 1 + (colon[1] == ' ');
-			snprintf(out, len, "%.*s", (int)strcspn(v, "\n"), v);
-			have_model = 1;
-		} else if (!have_flags && strncmp(line, "flags", 5) == 0) {
-			*virt = strstr(colon, " hypervisor") != NULL;
-			have_flags = 1;
-		}
-	}
-	fclose(f); /* read-only: nothing to lose */
-}
-
-/* Cost of one bus_now_ns() (clock_gettime(CLOCK_MONOTONIC)), ns. */
-static double clock_cost_ns(void)
-{
-	const int n = 1000000;
-	int64_t t0 = bus_now_ns(), sink = 0;
-	for (int i = 0; i < n; i++)
-		sink += bus_now_ns();
-	int64_t t1 = bus_now_ns();
-	return sink == 42 ? 0.0 : (double)(t1 - t0) / n;
-}
-
-/* ---- bus runs ---------------------------------------------------------- */
-
-struct bus_arg {
-	struct bench_ctl *c;
-	const char *channel;
-	int nreaders;
-	int index; /* which reader */
-	uint64_t n;
-	int64_t period_ns; /* latency: pacing */
-	int64_t *lat;      /* latency samples (reader 0), NULL for throughput */
-};
-
-static const char *const reader_role[BENCH_MAX_READERS] = { "bus reader 1", "bus reader 2",
-							     "bus reader 3" };
-
-static struct bus_writer *open_writer(const struct bus_arg *a)
-{
-	struct bus_writer *w = bus_writer_open(instance, a->channel, BENCH_REC_TYPE,
-					       sizeof(struct bench_rec), NULL);
-	if (!w)
-		bench_child_fail("bus writer: %s", bus_errmsg());
-	return w;
-}
-
-/* Attaches as soon as the writer has created the channel. */
-static struct bus_reader *open_reader(const struct bus_arg *a, const char *role)
-{
-	for (;;) {
-		struct bus_reader *r = bus_reader_open(instance, a->channel, BENCH_REC_TYPE,
-						       sizeof(struct bench_rec), BUS_FROM_HEAD);
-		if (r)
-			return r;
-		if (errno != ENOENT && errno != EAGAIN)
-			bench_child_fail("%s: %s", role, bus_errmsg());
-		bench_check_deadline(a->c, role, "waiting for the writer to create the channel");
-		bench_sleep_ns(1000000);
-	}
-}
-
-/* received + lost must be exactly how far the cursor moved. */
-static void check_accounting(const struct bus_reader *r, uint64_t start, uint64_t count,
-			     const char *role)
-{
-	uint64_t moved = bus_reader_cursor(r) - start;
-	if (moved != count)
-		bench_child_fail("%s: bus accounting is off: received + lost = %llu but the "
-				 "cursor moved %llu (a bug in bus_reader_next's lost count)",
-				 role, (unsigned long long)count, (unsigned long long)moved);
-}
-
-static int lat_writer(void *p)
-{
-	const struct bus_arg *a = p;
-	struct bench_ctl *c = a->c;
-	const char *role = "bus writer";
-	bench_child_sched(BENCH_CPU_WRITER, 1, &c->writer, role);
-	struct bus_writer *w = open_writer(a);
-	bench_wait_word(c, &c->ready, 1, role, "waiting for the reader to attach");
-	struct bench_rec rec;
-	memset(&rec, 0, sizeof rec);
-	int64_t next = 0;
-	for (uint64_t i = 0; i < a->n; i++) {
-		bench_rec_fill(&rec, bus_writer_head(w));
-		int64_t now;
-		while ((now = bus_now_ns()) < next)
-			bench_relax();
-		rec.h.t_ns = now;
-		bus_writer_publish(w, &rec, now);
-		next = now + a->period_ns;
-	}
-	c->writer.received = a->n;
-	bus_writer_close(w);
-	return 0;
-}
-
-static int lat_reader(void *p)
-{
-	const struct bus_arg *a = p;
-	struct bench_ctl *c = a->c;
-	const char *role = reader_role[0];
-	bench_child_sched(BENCH_CPU_READER, 1, &c->reader[0], role);
-	struct bus_reader *r = open_reader(a, role);
-	const uint64_t start = bus_reader_cursor(r);
-	/* release: pairs with the writer's acquire in bench_wait_word(). */
-	atomic_fetch_add_explicit(&c->ready, 1, memory_order_release);
-	struct bench_rec rec;
-	uint64_t count = 0, received = 0, lost_total = 0, bad = 0;
-	uint32_t idle = 0;
-	while (count < a->n) {
-		uint64_t lost = 0;
-		int got = bus_reader_next(r, &rec, &lost);
-		int64_t now = got ? bus_now_ns() : 0;
-		count += lost;
-		lost_total += lost;
-		if (got) {
-			if (count >= a->n)
-				bench_child_fail("%s: the bus delivered more records than the "
-						 "writer published (%llu)",
-						 role, (unsigned long long)a->n);
-			a->lat[received++] = now - rec.h.t_ns;
-			if (!bench_rec_ok(&rec, start + count))
-				bad++;
-			count++;
-		} else {
-			bench_relax();
-			if ((++idle & 0xffffu) == 0) {
-				bench_check_deadline(c, role, "waiting for a record");
-				check_accounting(r, start, count, role);
-			}
-		}
-	}
-	check_accounting(r, start, count, role);
-	c->reader[0].received = received;
-	c->reader[0].lost = lost_total;
-	c->reader[0].bad = bad;
-	bus_reader_close(r);
-	return 0;
-}
-
-static int tp_writer(void *p)
-{
-	const struct bus_arg *a = p;
-	struct bench_ctl *c = a->c;
-	const char *role = "bus writer";
-	bench_child_sched(BENCH_CPU_WRITER, 1, &c->writer, role);
-	struct bus_writer *w = open_writer(a);
-	bench_wait_word(c, &c->ready, (uint32_t)a->nreaders, role,
-			"waiting for the readers to attach");
-	struct bench_rec rec;
-	memset(&rec, 0, sizeof rec);
-	const uint64_t first = bus_writer_head(w);
-	const int64_t t0 = bus_now_ns();
-	for (uint64_t i = 0; i < a->n; i++) {
-		bench_rec_fill(&rec, first + i);
-		/* A distinct, increasing stamp per record; the heartbeat store
-		 * is part of every publish, without timing a clock read per
-		 * record (a real writer has its cycle's "now" at hand). */
-		rec.h.t_ns = t0 + (int64_t)i;
-		bus_writer_publish(w, &rec, rec.h.t_ns);
-	}
-	c->writer.t_end_ns = bus_now_ns();
-	c->writer.t_start_ns = t0;
-	c->writer.received = a->n;
-	bus_writer_close(w);
-	return 0;
-}
-
-static int tp_reader(void *p)
-{
-	const struct bus_arg *a = p;
-	struct bench_ctl *c = a->c;
-	const char *role = reader_role[a->index];
-	struct bench_party *me = &c->reader[a->index];
-	/* Several readers share CPU 1. Under SCHED_FIFO alone the first would
-	 * run to the end before the others start, and under SCHED_OTHER any
-	 * other load on CPU 1 would take their place; so they run SCHED_FIFO
-	 * and each yields to the next whenever it has caught up. */
-	const int share = a->nreaders > 1;
-	bench_child_sched(BENCH_CPU_READER, 1, me, role);
-	struct bus_reader *r = open_reader(a, role);
-	const uint64_t start = bus_reader_cursor(r);
-	/* release: pairs with the writer's acquire in bench_wait_word(). */
-	atomic_fetch_add_explicit(&c->ready, 1, memory_order_release);
-	struct bench_rec rec;
-	uint64_t count = 0, received = 0, lost_total = 0, bad = 0;
-	uint32_t idle = 0;
-	while (count < a->n) {
-		uint64_t lost = 0;
-		int got = bus_reader_next(r, &rec, &lost);
-		count += lost;
-		lost_total += lost;
-		if (got) {
-			if (!bench_rec_ok(&rec, start + count))
-				bad++;
-			count++;
-			received++;
-		} else {
-			if (!share)
-				bench_relax();
-			else if (sched_yield() < 0)
-				bench_child_fail("%s: sched_yield: %s", role, strerror(errno));
-			if ((++idle & 0xffffu) == 0) {
-				bench_check_deadline(c, role, "waiting for a record");
-				check_accounting(r, start, count, role);
-			}
-		}
-	}
-	me->t_end_ns = bus_now_ns();
-	check_accounting(r, start, count, role);
-	if (count != a->n)
-		bench_child_fail("%s: received %llu + lost %llu records, the writer published "
-				 "%llu",
-				 role, (unsigned long long)received,
-				 (unsigned long long)lost_total, (unsigned long long)a->n);
-	me->received = received;
-	me->lost = lost_total;
-	me->bad = bad;
-	bus_reader_close(r);
-	return 0;
-}
-
-/* Removes a run's channel; on the failure path it may not exist. */
-static void unlink_channel(const char *channel, int must_exist)
-{
-	if (bus_unlink(instance, channel) < 0 && (must_exist || errno != ENOENT)) {
-		bench_error("%s", bus_errmsg());
-		problems++;
-	}
-}
-
-static int bus_latency(struct bench_ctl *c, int64_t *samples, size_t n, struct bench_lat *out)
-{
-	struct bus_arg a = { .c = c,
-			     .channel = "lat",
-			     .nreaders = 1,
-			     .n = n,
-			     .period_ns = LAT_PERIOD_NS,
-			     .lat = samples };
-	const struct bench_role roles[] = {
-		{ "bus writer", lat_writer, &a, &c->writer, 1 },
-		{ reader_role[0], lat_reader, &a, &c->reader[0], 1 },
-	};
-	int rc = bench_run(c, 30000000000LL, roles, 2);
-	unlink_channel(a.channel, rc == 0);
-	if (rc != 0)
-		return rc;
-	const struct bench_party *r = &c->reader[0];
-	*out = (struct bench_lat){ .received = r->received, .lost = r->lost, .bad = r->bad };
-	bench_pct_compute(samples, (size_t)r->received, &out->pct);
-	return 0;
-}
-
-static int bus_throughput(struct bench_ctl *c, int nreaders, struct bench_tp *out)
-{
-	static const char *const chan[] = { "tp0", "tp1", "tp2", "tp3" };
-	struct bus_arg a[1 + BENCH_MAX_READERS];
-	struct bench_role roles[1 + BENCH_MAX_READERS];
-	for (int j = 0; j <= nreaders; j++) {
-		a[j] = (struct bus_arg){ .c = c,
-					 .channel = chan[nreaders],
-					 .nreaders = nreaders,
-					 .index = j - 1,
-					 .n = TP_RECORDS };
-		if (j == 0)
-			roles[j] = (struct bench_role){ "bus writer", tp_writer, &a[j], &c->writer,
-							1 };
-		else
-			roles[j] = (struct bench_role){ reader_role[j - 1], tp_reader, &a[j],
-							&c->reader[j - 1], 1 };
-	}
-	int rc = bench_run(c, 10000000000LL, roles, 1 + nreaders);
-	unlink_channel(chan[nreaders], rc == 0);
-	if (rc != 0)
-		return rc;
-	bench_tp_from_ctl(c, nreaders, TP_RECORDS, out);
-	return 0;
-}
 
 /* ---- placement probe ---------------------------------------------------- */
 
@@ -496,7 +181,7 @@ static void print_tp(const char *name, const struct tp_summary *s, const char *r
 			snprintf(loss, sizeof loss, "%.2f", s->loss[j]);
 		if (j > 0)
 			printf("  %-20s %7s %7s %6s %6s", "", "", "", "", "");
-		printf("   %-9s %7.2f %8s\n", reader ? reader : reader_role[j] + 4, s->rx[j], loss);
+		printf("   %-9s %7.2f %8s\n", reader ? reader : bench_reader_role[j] + 4, s->rx[j], loss);
 	}
 }
 
@@ -514,26 +199,26 @@ int main(int argc, char **argv)
 		fprintf(stderr, "usage: bench_bus (no arguments; run by `make bench-bus`)\n");
 		return 2;
 	}
-	snprintf(instance, sizeof instance, "bench%ld", (long)getpid());
+	snprintf(bench_instance, sizeof bench_instance, "bench%ld", (long)getpid());
 	if (bench_signals_init() < 0)
 		return 1;
 
 	char model[256], clocksrc[128], rt_runtime[64], rt_period[64];
 	int virt;
-	cpu_model(model, sizeof model, &virt);
-	read_line("/sys/devices/system/clocksource/clocksource0/current_clocksource", clocksrc,
+	bench_cpu_model(model, sizeof model, &virt);
+	bench_read_line("/sys/devices/system/clocksource/clocksource0/current_clocksource", clocksrc,
 		  sizeof clocksrc);
-	read_line("/proc/sys/kernel/sched_rt_runtime_us", rt_runtime, sizeof rt_runtime);
-	read_line("/proc/sys/kernel/sched_rt_period_us", rt_period, sizeof rt_period);
+	bench_read_line("/proc/sys/kernel/sched_rt_runtime_us", rt_runtime, sizeof rt_runtime);
+	bench_read_line("/proc/sys/kernel/sched_rt_period_us", rt_period, sizeof rt_period);
 	struct utsname uts;
 	if (uname(&uts) < 0) {
 		bench_error("uname: %s", strerror(errno));
 		snprintf(uts.release, sizeof uts.release, "unknown");
 	}
 	char loadavg[128];
-	read_line("/proc/loadavg", loadavg, sizeof loadavg);
+	bench_read_line("/proc/loadavg", loadavg, sizeof loadavg);
 	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-	double clk = clock_cost_ns();
+	double clk = bench_clock_cost_ns();
 
 	const size_t lat_bytes = sizeof(int64_t) * LAT_SAMPLES;
 	struct bench_ctl *c = bench_shared_map(sizeof *c, "control block");
@@ -550,7 +235,7 @@ int main(int argc, char **argv)
 	struct tp_summary tp[4], ck;
 	int rc;
 
-	fprintf(stderr, "bench_bus: instance %s: noise probe...\n", instance);
+	fprintf(stderr, "bench_bus: instance %s: noise probe...\n", bench_instance);
 	if ((rc = bench_noise_run(c, NOISE_NS)) != 0)
 		goto fail;
 	struct bench_party noise[2] = { c->writer, c->reader[0] };
@@ -559,7 +244,7 @@ int main(int argc, char **argv)
 			LAT_ROUNDS);
 		int64_t *fs = floor_s + (size_t)r * LAT_ROUND;
 		if ((rc = bench_floor_run(c, fs, LAT_ROUND, &fr[r])) != 0 ||
-		    (rc = bus_latency(c, bus_s + bus_lat.received, LAT_ROUND, &br[r])) != 0 ||
+		    (rc = bench_bus_latency(c, bus_s + bus_lat.received, LAT_ROUND, &br[r])) != 0 ||
 		    (rc = bench_ck_latency(c, ck_s + ck_lat.received, LAT_ROUND, LAT_PERIOD_NS,
 					   &cr[r])) != 0)
 			goto fail;
@@ -579,7 +264,7 @@ int main(int argc, char **argv)
 			nr != 1 ? "s" : "", TP_RUNS);
 		for (int i = 0; i < TP_RUNS; i++)
 			if ((rc = probe(c, probe_s, (enum phase)(PH_BUS_TP0 + nr))) != 0 ||
-			    (rc = bus_throughput(c, nr, &runs[nr][i])) != 0)
+			    (rc = bench_bus_throughput(c, nr, &runs[nr][i])) != 0)
 				goto fail;
 		summarise(runs[nr], TP_RUNS, &tp[nr]);
 	}
@@ -594,7 +279,7 @@ int main(int argc, char **argv)
 	bench_sched_summary(&fifo_got, &fifo_refused, &fifo_errno, &other);
 
 	/* ---- the table ---- */
-	printf("\nrtrig bus benchmark (instance %s)\n\n", instance);
+	printf("\nrtrig bus benchmark (instance %s)\n\n", bench_instance);
 	printf("machine\n");
 	printf("  cpu            %s, %ld online CPU%s%s\n", model, ncpu, ncpu == 1 ? "" : "s",
 	       virt ? ", virtual machine (hypervisor flag set)" : "");
@@ -692,12 +377,12 @@ int main(int argc, char **argv)
 	if (bad_total) {
 		printf("  PROBLEM: %llu records failed their sequence/payload check\n",
 		       (unsigned long long)bad_total);
-		problems++;
+		bench_problems++;
 	}
 	if (bus_lat.received + bus_lat.lost != LAT_SAMPLES) {
 		printf("  PROBLEM: bus latency reader accounted %llu of %u records\n",
 		       (unsigned long long)(bus_lat.received + bus_lat.lost), LAT_SAMPLES);
-		problems++;
+		bench_problems++;
 	}
 
 	double r_tp = tp[1].rx[0] / ck.rx[0];
@@ -740,8 +425,8 @@ int main(int argc, char **argv)
 	bench_shared_unmap(bus_s, lat_bytes);
 	bench_shared_unmap(floor_s, lat_bytes);
 	bench_shared_unmap(c, sizeof *c);
-	if (problems) {
-		fprintf(stderr, "bench_bus: %d problem(s), see above\n", problems);
+	if (bench_problems) {
+		fprintf(stderr, "bench_bus: %d problem(s), see above\n", bench_problems);
 		return 1;
 	}
 	return 0;
