@@ -13,6 +13,8 @@ pkgs=(
 	gnuplot-nox           # PNG plots (rigtune, rigfit)
 	libgpiod-dev          # stepperd: GPIO lines through libgpiod (v1 API)
 	liburing-dev          # xbeed and the CAN drivers: I/O through io_uring
+	libsystemd-dev        # sd_notify: rtloop's READY=1, STATUS= and watchdog
+	rt-tests              # cyclictest: the reference of make bench-latency
 )
 
 missing=()

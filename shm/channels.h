@@ -35,7 +35,7 @@
 #define CH_TYPE_LOADCELL BUS_TYPE(0x0003, 1)
 #define CH_TYPE_STEPPER BUS_TYPE(0x0004, 1)
 #define CH_TYPE_CMD BUS_TYPE(0x0005, 1)
-#define CH_TYPE_CTL BUS_TYPE(0x0006, 1)
+#define CH_TYPE_CTL BUS_TYPE(0x0006, 2) /* v2: wakeup_max_ns, rt_flags, requests */
 #define CH_TYPE_TRUTH BUS_TYPE(0x0007, 1)
 
 #define CH_RSSI_NONE INT32_MIN
@@ -154,8 +154,16 @@ struct ch_ctl_rec {
 	uint32_t sweep_plateau;
 	/* the cycle itself */
 	int64_t wakeup_latency_ns;  /* actual - planned wake-up */
-	int64_t compute_ns;         /* work of this cycle */
+	int64_t compute_ns;         /* work of this cycle up to this record */
 	uint64_t overruns;          /* cycles missed since start */
+	int64_t wakeup_max_ns;      /* largest wake-up latency since start */
+	uint32_t rt_flags;          /* CH_RT_* bits: how the cycle runs */
+	uint32_t requests;          /* operator requests applied in this cycle */
+};
+enum {
+	CH_RT_FIFO = 1u << 0,       /* the cycle runs SCHED_FIFO (else degraded) */
+	CH_RT_MEMLOCK = 1u << 1,    /* memory is locked */
+	CH_RT_DMA = 1u << 2,        /* /dev/cpu_dma_latency held at 0 */
 };
 
 /* rigsim (emulated and offline rig): the model's true state. */

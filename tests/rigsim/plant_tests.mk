@@ -6,7 +6,8 @@ PLANT_FIXTURE := tests/rigsim/plant_fixture.c
 
 $(eval $(call test_prog,test_plant_law,tests/rigsim/test_plant_law.c $(PLANT_FIXTURE),$(PLANT_TEST_LIBS),$(PLANT_TEST_LDLIBS)))
 
-$(eval $(call test_prog,test_plant_params,tests/rigsim/test_plant_params.c $(PLANT_FIXTURE),$(PLANT_TEST_LIBS),$(PLANT_TEST_LDLIBS)))
+# loads config/sim.ini as the programs do (every section): the offline libraries
+$(eval $(call test_prog,test_plant_params,tests/rigsim/test_plant_params.c $(PLANT_FIXTURE),$(OFFLINE_LIBS),$(OFFLINE_LDLIBS)))
 $(eval $(call test_prog,test_plant_facts,tests/rigsim/test_plant_facts.c $(PLANT_FIXTURE),$(PLANT_TEST_LIBS),$(PLANT_TEST_LDLIBS)))
 $(eval $(call test_prog,test_plant_converge,tests/rigsim/test_plant_converge.c $(PLANT_FIXTURE),$(PLANT_TEST_LIBS),$(PLANT_TEST_LDLIBS)))
 $(eval $(call test_prog,test_plant_determinism,tests/rigsim/test_plant_determinism.c $(PLANT_FIXTURE),$(PLANT_TEST_LIBS),$(PLANT_TEST_LDLIBS)))

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "tests/rigsim/plant_fixture.h"
+#include "tools/rigsim/offline.h"
 #include "tests/testutil.h"
 
 static const char *sim_ini(void)
@@ -18,14 +19,17 @@ static const char *sim_ini(void)
 	return p ? p : "config/sim.ini";
 }
 
+/* The rig's file holds every program's sections: load it as a program does. */
 static void load_ok(struct plant_params *p, const char *path, const char *const *ov, size_t nov)
 {
 	char err[CFG_ERR_MAX];
-	memset(p, 0, sizeof *p);
-	int rc = plant_params_load(p, path, ov, nov, err);
+	static struct offline_config c;
+	memset(&c, 0, sizeof c);
+	int rc = offline_config_load(&c, path, ov, nov, err);
 	if (rc)
 		print_error("load: %s\n", err);
 	assert_int_equal(rc, 0);
+	*p = c.plant;
 }
 
 static void test_defaults_are_physics(void **state)

@@ -14,7 +14,7 @@ GSL_LDLIBS := -lgsl -lgslcblas -lm
 # rtloop's SSS estimator. tools/rigsim's fragments are read after this one
 # (tools/*/*.mk in name order), so their $(OFFLINE_LIBS) is not defined yet
 # here: the same list, by file name.
-FIT_LIBS := $(LIBFIT) $(LIB)/liboffline.a $(LIBCONTROL) $(LIB)/libplant.a $(LIBCFG)
+FIT_LIBS := $(LIBFIT) $(LIB)/liboffline.a $(LIBCONTROL) $(LIB)/libplant.a $(LIBRTLSCHEMA) $(LIBCFG)
 FIT_LDLIBS := $(GSL_LDLIBS) $(CFG_LDLIBS) -lm
 RIGFIT := $(BIN)/rigfit
 BINS += $(RIGFIT)

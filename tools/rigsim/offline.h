@@ -26,17 +26,24 @@
 
 #include "rtloop/cfg.h"
 #include "rtloop/ctl_params.h"
+#include "rtloop/rtloop_schema.h"
 #include "tools/rigsim/offline_stats.h"
 #include "tools/rigsim/plant_params.h"
 #include "tools/rigsim/scenario.h"
 
-/* Every section rigsim knows. */
+/*
+ * Every section of the rig's INI files, the one list every program loads
+ * (rigsim, rigtune, rigfit, rtloop): a file is refused the same way by all
+ * of them, and a new section is added here once. Each program uses the
+ * parts it needs.
+ */
 struct offline_config {
 	struct plant_params plant;
 	struct ctl_params ctl;
+	struct rtl_sections rtl; /* [rtloop] [bus] */
 };
 
-#define OFFLINE_NSCHEMAS (PLANT_NSCHEMAS + 1)
+#define OFFLINE_NSCHEMAS (PLANT_NSCHEMAS + 1 + RTL_SECTIONS_NSCHEMAS)
 
 /* The schemas of every section, aimed at *c. Returns OFFLINE_NSCHEMAS. */
 size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_NSCHEMAS]);

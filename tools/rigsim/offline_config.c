@@ -1,7 +1,7 @@
 /*
- * offline_config.c - rigsim's configuration: the plant's sections and the
- * controller's, loaded from one file in one pass so that a key the two
- * share ([rig]) sets both, then both modules' cross-checks.
+ * offline_config.c - the rig's configuration: every module's sections
+ * (plant, controller, rtloop and bus) loaded from one file in one pass so
+ * that a key two modules share ([rig]) sets both, then the cross-checks.
  */
 #include <stdio.h>
 
@@ -11,6 +11,7 @@ size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_N
 {
 	size_t n = plant_params_schemas(&c->plant, out);
 	out[n++] = ctl_params_schema(&c->ctl);
+	n += rtl_sections_schemas(&c->rtl, out + n);
 	return n;
 }
 

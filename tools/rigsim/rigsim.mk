@@ -6,7 +6,7 @@ RIGSIM_SRC := tools/rigsim/scenario.c tools/rigsim/offline_config.c tools/rigsim
 	tools/rigsim/offline_plateaus.c
 LIBOFFLINE := $(LIB)/liboffline.a
 LIBS += $(LIBOFFLINE)
-OFFLINE_LIBS := $(LIBOFFLINE) $(LIBCONTROL) $(LIBPLANT) $(LIBCFG)
+OFFLINE_LIBS := $(LIBOFFLINE) $(LIBCONTROL) $(LIBPLANT) $(LIBRTLSCHEMA) $(LIBCFG)
 OFFLINE_LDLIBS := $(CFG_LDLIBS) -lm
 RIGSIM := $(BIN)/rigsim
 BINS += $(RIGSIM)

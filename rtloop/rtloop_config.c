@@ -1,0 +1,119 @@
+/*
+ * rtloop_config.c - the load of the whole file with every program's
+ * schemas, and rtloop's cross-checks (see rtloop_config.h).
+ */
+#include <errno.h>
+#include <grp.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rtloop/rtloop_config.h"
+#include "shm/bus.h"
+
+size_t rtl_schemas(struct rtl_config *c, struct cfg_schema out[RTL_NSCHEMAS])
+{
+	size_t n = offline_schemas(&c->off, out);
+	out[n++] = rtl_rtloop_schema(&c->rt);
+	out[n++] = rtl_bus_schema(&c->bus);
+	return n;
+}
+
+int rtl_group_lookup(const char *name, gid_t *gid)
+{
+	char *end;
+	errno = 0;
+	unsigned long n = strtoul(name, &end, 10);
+	if (*name && !*end && errno == 0 && n < (gid_t)-1) {
+		*gid = (gid_t)n;
+		return 0;
+	}
+	struct group gr, *res = NULL;
+	char buf[4096];
+	if (getgrnam_r(name, &gr, buf, sizeof buf, &res) != 0 || !res)
+		return -1;
+	*gid = res->gr_gid;
+	return 0;
+}
+
+static bool pow2(int n)
+{
+	return n >= 2 && (n & (n - 1)) == 0;
+}
+
+static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
+{
+	const char *f = c->path;
+	char name[BUS_NAME_MAX];
+	if (bus_format_name(name, c->bus.instance, "loadcell") < 0) {
+		snprintf(err, CFG_ERR_MAX,
+			 "%s: bus.instance: \"%s\": letters, digits, '-' and '_' only, and short "
+			 "enough for \"/<instance>.loadcell\" to fit %d bytes",
+			 f, c->bus.instance, BUS_NAME_MAX);
+		return -1;
+	}
+	if (!pow2(c->bus.cmd_capacity) || !pow2(c->bus.ctl_capacity)) {
+		snprintf(err, CFG_ERR_MAX, "%s: bus.%s: %d is not a power of two", f,
+			 pow2(c->bus.cmd_capacity) ? "ctl_capacity" : "cmd_capacity",
+			 pow2(c->bus.cmd_capacity) ? c->bus.ctl_capacity : c->bus.cmd_capacity);
+		return -1;
+	}
+	if (c->rt.socket_path[0] != '/') {
+		snprintf(err, CFG_ERR_MAX, "%s: rtloop.socket_path: \"%s\" is not an absolute path",
+			 f, c->rt.socket_path);
+		return -1;
+	}
+	double period = c->off.ctl.control.period_s;
+	for (int ch = 0; ch < CTL_CHAN_COUNT; ch++) {
+		double w = c->rt.stale_s[ch] > 0 ? c->rt.stale_s[ch]
+						 : 3 * c->rt.period_s[ch] + c->rt.stale_margin_s;
+		if (w < c->rt.period_s[ch] || w < period) {
+			snprintf(err, CFG_ERR_MAX,
+				 "%s: rtloop.%s_stale_s: a window of %g s is shorter than the "
+				 "device's period or the control period: it would always be stale",
+				 f, ctl_chan_name((enum ctl_chan)ch), w);
+			return -1;
+		}
+		c->window_ns[ch] = llround(w * 1e9);
+	}
+	c->socket_gid = c->bus_gid = (gid_t)-1;
+	if (c->rt.socket_group[0] && rtl_group_lookup(c->rt.socket_group, &c->socket_gid) < 0) {
+		snprintf(err, CFG_ERR_MAX,
+			 "%s: rtloop.socket_group: no group \"%s\" on this system: create it "
+			 "(groupadd %s) or change the key",
+			 f, c->rt.socket_group, c->rt.socket_group);
+		return -1;
+	}
+	if (c->bus.group[0] && rtl_group_lookup(c->bus.group, &c->bus_gid) < 0) {
+		snprintf(err, CFG_ERR_MAX,
+			 "%s: bus.group: no group \"%s\" on this system: create it (groupadd %s) "
+			 "or change the key",
+			 f, c->bus.group, c->bus.group);
+		return -1;
+	}
+	return 0;
+}
+
+int rtl_config_load(struct rtl_config *c, const char *path, const char *const *ov, size_t nov,
+		    char err[CFG_ERR_MAX])
+{
+	memset(c, 0, sizeof *c);
+	snprintf(c->path, sizeof c->path, "%s", path ? path : "(defaults)");
+	struct cfg_schema s[RTL_NSCHEMAS];
+	size_t n = rtl_schemas(c, s);
+	if (cfg_load(path, s, n, ov, nov, err) < 0)
+		return -1;
+	char perr[PLANT_ERR_MAX];
+	if (plant_params_check(&c->off.plant, perr) < 0) {
+		snprintf(err, CFG_ERR_MAX, "%s: %s", c->path, perr);
+		return -1;
+	}
+	const char *why = ctl_params_check(&c->off.ctl);
+	if (why) {
+		snprintf(err, CFG_ERR_MAX, "%s: %s", c->path, why);
+		return -1;
+	}
+	return check(c, err);
+}

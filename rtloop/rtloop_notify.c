@@ -1,0 +1,69 @@
+/*
+ * rtloop_notify.c - sd_notify READY/STATUS/STOPPING and the progress-gated
+ * watchdog (see rtloop_notify.h).
+ */
+#include <stdio.h>
+#include <string.h>
+#include <systemd/sd-daemon.h>
+
+#include "rtloop/rtloop_notify.h"
+
+static void send_(struct rtl_notify *n, const char *msg)
+{
+	int rc = sd_notify(0, msg);
+	if (rc < 0 && !n->failed_said) {
+		fprintf(stderr, "rtloop: sd_notify(\"%.40s\"): %s (systemd will not see it)\n", msg,
+			strerror(-rc));
+		n->failed_said = true;
+	}
+}
+
+void rtl_notify_init(struct rtl_notify *n)
+{
+	memset(n, 0, sizeof *n);
+	uint64_t usec = 0;
+	int rc = sd_watchdog_enabled(0, &usec);
+	if (rc < 0)
+		fprintf(stderr, "rtloop: WATCHDOG_USEC/WATCHDOG_PID unusable: %s (no watchdog)\n",
+			strerror(-rc));
+	else if (rc > 0)
+		n->watchdog_ns = usec * 1000;
+}
+
+void rtl_notify_ready(struct rtl_notify *n, const char *status)
+{
+	char msg[512];
+	snprintf(msg, sizeof msg, "READY=1\nSTATUS=%s", status);
+	send_(n, msg);
+}
+
+void rtl_notify_status(struct rtl_notify *n, const char *status)
+{
+	char msg[512];
+	snprintf(msg, sizeof msg, "STATUS=%s", status);
+	send_(n, msg);
+}
+
+void rtl_notify_stopping(struct rtl_notify *n)
+{
+	send_(n, "STOPPING=1\nSTATUS=stopping: commanding idle");
+}
+
+void rtl_notify_tick(struct rtl_notify *n, int64_t now_ns, uint64_t cycles)
+{
+	if (!n->watchdog_ns || now_ns < n->next_kick_ns)
+		return;
+	n->next_kick_ns = now_ns + (int64_t)(n->watchdog_ns / 4);
+	if (cycles == n->last_cycles) {
+		if (!n->stalled_said)
+			fprintf(stderr,
+				"rtloop: the control cycle is not advancing (cycle %llu): withholding "
+				"the watchdog\n",
+				(unsigned long long)cycles);
+		n->stalled_said = true;
+		return;
+	}
+	n->last_cycles = cycles;
+	n->stalled_said = false;
+	send_(n, "WATCHDOG=1");
+}
