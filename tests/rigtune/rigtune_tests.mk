@@ -1,0 +1,18 @@
+# tests/rigtune/rigtune_tests.mk - rigtune's tests (cmocka): the numerics of
+# libtune (margins, Padé, Nyquist, closed-loop poles, the rig loop, the
+# paper's table, design and D-decomposition, JSON) and the program itself.
+
+TUNE_TEST_LIBS := $(TUNE_LIBS) $(LIBBUS)
+TUNE_TEST_LDLIBS := $(TUNE_LDLIBS)
+TUNE_FIXTURE := tests/rigtune/tune_fixture.c tests/rigtune/json_min.c
+
+TUNE_TESTS := test_tune_margins test_tune_pade test_tune_nyquist test_tune_clpoles \
+	test_tune_rig test_tune_paper test_tune_design test_tune_json test_rigtune_cli
+
+$(foreach t,$(TUNE_TESTS),$(eval $(call test_prog,$(t),tests/rigtune/$(t).c $(TUNE_FIXTURE),$(TUNE_TEST_LIBS),$(TUNE_TEST_LDLIBS))))
+
+# The program test runs the binary of this build (build/ or build/san/).
+$(OBJ)/tests/rigtune/test_rigtune_cli.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"'
+$(TESTBIN)/test_rigtune_cli: | $(RIGTUNE)
+
+TESTS += $(TUNE_TESTS)
