@@ -15,10 +15,7 @@
 
 size_t rtl_schemas(struct rtl_config *c, struct cfg_schema out[RTL_NSCHEMAS])
 {
-	size_t n = offline_schemas(&c->off, out);
-	out[n++] = rtl_rtloop_schema(&c->rt);
-	out[n++] = rtl_bus_schema(&c->bus);
-	return n;
+	return offline_schemas(&c->off, out); /* [rtloop] and [bus] are among them */
 }
 
 int rtl_group_lookup(const char *name, gid_t *gid)
@@ -47,29 +44,29 @@ static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
 {
 	const char *f = c->path;
 	char name[BUS_NAME_MAX];
-	if (bus_format_name(name, c->bus.instance, "loadcell") < 0) {
+	if (bus_format_name(name, c->off.rtl.bus.instance, "loadcell") < 0) {
 		snprintf(err, CFG_ERR_MAX,
 			 "%s: bus.instance: \"%s\": letters, digits, '-' and '_' only, and short "
 			 "enough for \"/<instance>.loadcell\" to fit %d bytes",
-			 f, c->bus.instance, BUS_NAME_MAX);
+			 f, c->off.rtl.bus.instance, BUS_NAME_MAX);
 		return -1;
 	}
-	if (!pow2(c->bus.cmd_capacity) || !pow2(c->bus.ctl_capacity)) {
+	if (!pow2(c->off.rtl.bus.cmd_capacity) || !pow2(c->off.rtl.bus.ctl_capacity)) {
 		snprintf(err, CFG_ERR_MAX, "%s: bus.%s: %d is not a power of two", f,
-			 pow2(c->bus.cmd_capacity) ? "ctl_capacity" : "cmd_capacity",
-			 pow2(c->bus.cmd_capacity) ? c->bus.ctl_capacity : c->bus.cmd_capacity);
+			 pow2(c->off.rtl.bus.cmd_capacity) ? "ctl_capacity" : "cmd_capacity",
+			 pow2(c->off.rtl.bus.cmd_capacity) ? c->off.rtl.bus.ctl_capacity : c->off.rtl.bus.cmd_capacity);
 		return -1;
 	}
-	if (c->rt.socket_path[0] != '/') {
+	if (c->off.rtl.rt.socket_path[0] != '/') {
 		snprintf(err, CFG_ERR_MAX, "%s: rtloop.socket_path: \"%s\" is not an absolute path",
-			 f, c->rt.socket_path);
+			 f, c->off.rtl.rt.socket_path);
 		return -1;
 	}
 	double period = c->off.ctl.control.period_s;
 	for (int ch = 0; ch < CTL_CHAN_COUNT; ch++) {
-		double w = c->rt.stale_s[ch] > 0 ? c->rt.stale_s[ch]
-						 : 3 * c->rt.period_s[ch] + c->rt.stale_margin_s;
-		if (w < c->rt.period_s[ch] || w < period) {
+		double w = c->off.rtl.rt.stale_s[ch] > 0 ? c->off.rtl.rt.stale_s[ch]
+						 : 3 * c->off.rtl.rt.period_s[ch] + c->off.rtl.rt.stale_margin_s;
+		if (w < c->off.rtl.rt.period_s[ch] || w < period) {
 			snprintf(err, CFG_ERR_MAX,
 				 "%s: rtloop.%s_stale_s: a window of %g s is shorter than the "
 				 "device's period or the control period: it would always be stale",
@@ -79,18 +76,18 @@ static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
 		c->window_ns[ch] = llround(w * 1e9);
 	}
 	c->socket_gid = c->bus_gid = (gid_t)-1;
-	if (c->rt.socket_group[0] && rtl_group_lookup(c->rt.socket_group, &c->socket_gid) < 0) {
+	if (c->off.rtl.rt.socket_group[0] && rtl_group_lookup(c->off.rtl.rt.socket_group, &c->socket_gid) < 0) {
 		snprintf(err, CFG_ERR_MAX,
 			 "%s: rtloop.socket_group: no group \"%s\" on this system: create it "
 			 "(groupadd %s) or change the key",
-			 f, c->rt.socket_group, c->rt.socket_group);
+			 f, c->off.rtl.rt.socket_group, c->off.rtl.rt.socket_group);
 		return -1;
 	}
-	if (c->bus.group[0] && rtl_group_lookup(c->bus.group, &c->bus_gid) < 0) {
+	if (c->off.rtl.bus.group[0] && rtl_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
 		snprintf(err, CFG_ERR_MAX,
 			 "%s: bus.group: no group \"%s\" on this system: create it (groupadd %s) "
 			 "or change the key",
-			 f, c->bus.group, c->bus.group);
+			 f, c->off.rtl.bus.group, c->off.rtl.bus.group);
 		return -1;
 	}
 	return 0;

@@ -23,9 +23,7 @@
 #include "tools/rigsim/offline.h"
 
 struct rtl_config {
-	struct offline_config off; /* [rig] [rock] ... [control] [telemetry] [safety] */
-	struct rtloop_params rt;
-	struct rtl_bus_params bus;
+	struct offline_config off; /* every section; rtloop's own: off.rtl.rt, off.rtl.bus */
 	/* derived by rtl_config_load() */
 	char path[RTL_PATH_MAX * 2];  /* the file, or "(defaults)" */
 	int64_t window_ns[CTL_CHAN_COUNT]; /* effective staleness windows */
@@ -33,7 +31,7 @@ struct rtl_config {
 	gid_t bus_gid;             /* (gid_t)-1 when bus.group is "" */
 };
 
-#define RTL_NSCHEMAS (OFFLINE_NSCHEMAS + 2)
+#define RTL_NSCHEMAS OFFLINE_NSCHEMAS
 
 /* Every schema (plant, controller, rtloop, bus) aimed at *c. */
 size_t rtl_schemas(struct rtl_config *c, struct cfg_schema out[RTL_NSCHEMAS]);

@@ -106,7 +106,7 @@ static int block_signals(struct daemon *d)
 /* Step 3 of rtloop_daemon.h; 0, or the exit status. */
 static int realtime_checks(struct daemon *d)
 {
-	const struct rtloop_params *p = &d->cfg->rt;
+	const struct rtloop_params *p = &d->cfg->off.rtl.rt;
 	char why[RT_ERR_MAX];
 	if (p->refuse_degraded && rt_probe_fifo(p->priority, why) < 0) {
 		fprintf(stderr, "rtloop: refusing to run degraded (rtloop.refuse_degraded): %s\n", why);
@@ -141,25 +141,25 @@ static int open_bus(struct daemon *d)
 	}
 	rtl_mbox_init(d->mbox);
 	struct rtl_chans *ch = &d->rt->chans;
-	if (rtl_chan_attach(ch->r, c->bus.instance, c->rt.attach_timeout_s, d->sigfd, err) < 0 ||
-	    rtl_chan_attach(d->mine, c->bus.instance, 0, -1, err) < 0) {
+	if (rtl_chan_attach(ch->r, c->off.rtl.bus.instance, c->off.rtl.rt.attach_timeout_s, d->sigfd, err) < 0 ||
+	    rtl_chan_attach(d->mine, c->off.rtl.bus.instance, 0, -1, err) < 0) {
 		fprintf(stderr, "rtloop: %s\n", err);
 		return -1;
 	}
 	memcpy(ch->window_ns, c->window_ns, sizeof ch->window_ns);
 	atomic_init(&ch->dead, 0);
 	struct rtl_core *k = &d->rt->core;
-	struct bus_writer_opts cmd_o = { .capacity = (uint32_t)c->bus.cmd_capacity, .gid = c->bus_gid };
-	struct bus_writer_opts ctl_o = { .capacity = (uint32_t)c->bus.ctl_capacity, .gid = c->bus_gid };
-	k->cmd_w = bus_writer_open(c->bus.instance, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), &cmd_o);
-	k->ctl_w = k->cmd_w ? bus_writer_open(c->bus.instance, CH_CTL, CH_TYPE_CTL,
+	struct bus_writer_opts cmd_o = { .capacity = (uint32_t)c->off.rtl.bus.cmd_capacity, .gid = c->bus_gid };
+	struct bus_writer_opts ctl_o = { .capacity = (uint32_t)c->off.rtl.bus.ctl_capacity, .gid = c->bus_gid };
+	k->cmd_w = bus_writer_open(c->off.rtl.bus.instance, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), &cmd_o);
+	k->ctl_w = k->cmd_w ? bus_writer_open(c->off.rtl.bus.instance, CH_CTL, CH_TYPE_CTL,
 					      sizeof(struct ch_ctl_rec), &ctl_o)
 			    : NULL;
 	if (!k->ctl_w) {
 		fprintf(stderr, "rtloop: %s\n", bus_errmsg());
 		return -1;
 	}
-	d->ctl_r = bus_reader_open(c->bus.instance, CH_CTL, CH_TYPE_CTL, sizeof(struct ch_ctl_rec),
+	d->ctl_r = bus_reader_open(c->off.rtl.bus.instance, CH_CTL, CH_TYPE_CTL, sizeof(struct ch_ctl_rec),
 				   BUS_FROM_HEAD);
 	if (!d->ctl_r) {
 		fprintf(stderr, "rtloop: %s\n", bus_errmsg());
@@ -173,7 +173,7 @@ static int open_bus(struct daemon *d)
 	}
 	k->mbox = d->mbox;
 	k->rt_flags = (d->proc.mem_locked ? CH_RT_MEMLOCK : 0) | (d->proc.dma_held ? CH_RT_DMA : 0);
-	rtl_super_init(&d->super, d->mine, &ch->dead, c->rt.dead_check_s);
+	rtl_super_init(&d->super, d->mine, &ch->dead, c->off.rtl.rt.dead_check_s);
 	return 0;
 }
 
@@ -182,25 +182,25 @@ static int start(struct daemon *d)
 {
 	struct rtl_config *c = d->cfg;
 	char err[RT_ERR_MAX > SOCK_ERR_MAX ? RT_ERR_MAX : SOCK_ERR_MAX];
-	if (sock_server_open(d->srv, c->rt.socket_path, c->rt.socket_mode, c->socket_gid,
-			     c->rt.socket_group, on_line, d, err) < 0) {
+	if (sock_server_open(d->srv, c->off.rtl.rt.socket_path, c->off.rtl.rt.socket_mode, c->socket_gid,
+			     c->off.rtl.rt.socket_group, on_line, d, err) < 0) {
 		fprintf(stderr, "rtloop: control socket: %s\n", err);
 		return -1;
 	}
 	struct rt_thread_opts o = {
 		.name = "rtloop-cycle",
 		.period_ns = llround(c->off.ctl.control.period_s * 1e9),
-		.priority = c->rt.priority,
-		.cpu = c->rt.cpu,
-		.refuse_degraded = c->rt.refuse_degraded,
-		.stack_bytes = (size_t)c->rt.stack_kib * 1024,
+		.priority = c->off.rtl.rt.priority,
+		.cpu = c->off.rtl.rt.cpu,
+		.refuse_degraded = c->off.rtl.rt.refuse_degraded,
+		.stack_bytes = (size_t)c->off.rtl.rt.stack_kib * 1024,
 		.cycle = cycle,
 		.arg = d->rt,
 	};
 	d->th = rt_thread_start(&o, err);
 	if (!d->th) {
 		fprintf(stderr, "rtloop: %s\n", err);
-		return c->rt.refuse_degraded ? 2 : -1;
+		return c->off.rtl.rt.refuse_degraded ? 2 : -1;
 	}
 	const char *why;
 	if (rt_thread_degraded(d->th, &why))
@@ -209,7 +209,7 @@ static int start(struct daemon *d)
 			"%s. Set rtloop.refuse_degraded = true to refuse instead.\n",
 			why);
 	rtl_cmds_init(d->cmds, d->mbox, &c->off.ctl, d->schemas, d->nschemas, d->ctl_r, d->th,
-		      c->rt.request_timeout_s);
+		      c->off.rtl.rt.request_timeout_s);
 	struct rt_status st = { 0 };
 	for (int64_t t0 = rt_now_ns(); rt_now_ns() - t0 < READY_WAIT_NS;) {
 		if (rt_thread_status(d->th, &st) && st.cycles > 0)
@@ -223,9 +223,9 @@ static int start(struct daemon *d)
 	char status[256];
 	snprintf(status, sizeof status, "running: period %g s, %s priority %d, socket %s",
 		 c->off.ctl.control.period_s, rt_thread_degraded(d->th, NULL) ? "DEGRADED" : "SCHED_FIFO",
-		 c->rt.priority, c->rt.socket_path);
+		 c->off.rtl.rt.priority, c->off.rtl.rt.socket_path);
 	rtl_notify_ready(&d->notify, status);
-	fprintf(stderr, "rtloop: %s, bus instance %s\n", status, c->bus.instance);
+	fprintf(stderr, "rtloop: %s, bus instance %s\n", status, c->off.rtl.bus.instance);
 	return 0;
 }
 
@@ -250,7 +250,7 @@ static bool at_rest(struct daemon *d, struct ch_ctl_rec *r)
 static int main_loop(struct daemon *d)
 {
 	struct pollfd pfd[2 + SOCK_MAX_CLIENTS];
-	int64_t tick_ns = llround(d->cfg->rt.dead_check_s * 1e9);
+	int64_t tick_ns = llround(d->cfg->off.rtl.rt.dead_check_s * 1e9);
 	if (tick_ns > 10000000)
 		tick_ns = 10000000;
 	for (;;) {
@@ -274,7 +274,7 @@ static int main_loop(struct daemon *d)
 				"ramped down)\n");
 			rtl_notify_stopping(&d->notify);
 			d->stopping = d->cmds->stopping = true;
-			d->stop_deadline_ns = now + llround(d->cfg->rt.stop_timeout_s * 1e9);
+			d->stop_deadline_ns = now + llround(d->cfg->off.rtl.rt.stop_timeout_s * 1e9);
 		}
 		if (d->stopping && !d->idle_posted)
 			d->idle_posted = rtl_cmds_idle(d->cmds, now) == 0;

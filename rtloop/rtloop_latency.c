@@ -67,7 +67,7 @@ static void print_report(const struct rtl_config *c, const struct rtl_table *tab
 	uint64_t total = rt_hist_total(&lat);
 	long period_us = lround(c->off.ctl.control.period_s * 1e6);
 	printf("# rtloop --latency-test: period %ld us, %s priority %d, cpu %d, %.1f s\n", period_us,
-	       degraded ? "DEGRADED (SCHED_OTHER)" : "SCHED_FIFO", c->rt.priority, c->rt.cpu,
+	       degraded ? "DEGRADED (SCHED_OTHER)" : "SCHED_FIFO", c->off.rtl.rt.priority, c->off.rtl.rt.cpu,
 	       duration_s);
 	if (degraded)
 		printf("# degraded: %s\n", why);
@@ -85,7 +85,7 @@ static void print_report(const struct rtl_config *c, const struct rtl_table *tab
 	printf("# Histogram Overflows: %05llu\n", (unsigned long long)lat.overflow);
 	printf("# Overruns: %llu\n", (unsigned long long)st.overruns);
 	printf("T: 0 (%5d) P:%2d I:%ld C:%8llu Min:%7lld Act:%5lld Avg:%5lld Max:%8lld\n",
-	       (int)rt_thread_tid(th), c->rt.priority, period_us, (unsigned long long)total,
+	       (int)rt_thread_tid(th), c->off.rtl.rt.priority, period_us, (unsigned long long)total,
 	       (long long)(lat.min_ns / 1000), (long long)(st.last_latency_ns / 1000),
 	       llround(rt_hist_mean_ns(&lat) / 1000), (long long)(lat.max_ns / 1000));
 	printf("latency_us min=%.1f avg=%.2f max=%.1f p50=%lld p99=%lld p99.9=%lld overflow=%llu "
@@ -110,8 +110,8 @@ static void print_report(const struct rtl_config *c, const struct rtl_table *tab
 
 static int open_bus(struct lt *L, const struct rtl_config *c, const char *inst)
 {
-	struct bus_writer_opts cmd_o = { .capacity = (uint32_t)c->bus.cmd_capacity, .gid = (gid_t)-1 };
-	struct bus_writer_opts ctl_o = { .capacity = (uint32_t)c->bus.ctl_capacity, .gid = (gid_t)-1 };
+	struct bus_writer_opts cmd_o = { .capacity = (uint32_t)c->off.rtl.bus.cmd_capacity, .gid = (gid_t)-1 };
+	struct bus_writer_opts ctl_o = { .capacity = (uint32_t)c->off.rtl.bus.ctl_capacity, .gid = (gid_t)-1 };
 	L->core.cmd_w = bus_writer_open(inst, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), &cmd_o);
 	L->core.ctl_w = L->core.cmd_w ? bus_writer_open(inst, CH_CTL, CH_TYPE_CTL,
 							sizeof(struct ch_ctl_rec), &ctl_o)
@@ -147,7 +147,7 @@ int rtl_latency_run(struct rtl_config *c, const struct rtl_latency_opts *o)
 	}
 	struct rt_proc proc;
 	char why[RT_ERR_MAX];
-	if (c->rt.refuse_degraded && rt_probe_fifo(c->rt.priority, why) < 0) {
+	if (c->off.rtl.rt.refuse_degraded && rt_probe_fifo(c->off.rtl.rt.priority, why) < 0) {
 		fprintf(stderr, "rtloop: refusing to run degraded (rtloop.refuse_degraded): %s\n", why);
 		rtl_table_free(&tab);
 		return 2;
@@ -178,10 +178,10 @@ int rtl_latency_run(struct rtl_config *c, const struct rtl_latency_opts *o)
 	struct rt_thread_opts to = {
 		.name = "rtloop-lat",
 		.period_ns = llround(period_s * 1e9),
-		.priority = c->rt.priority,
-		.cpu = c->rt.cpu,
-		.refuse_degraded = c->rt.refuse_degraded,
-		.stack_bytes = (size_t)c->rt.stack_kib * 1024,
+		.priority = c->off.rtl.rt.priority,
+		.cpu = c->off.rtl.rt.cpu,
+		.refuse_degraded = c->off.rtl.rt.refuse_degraded,
+		.stack_bytes = (size_t)c->off.rtl.rt.stack_kib * 1024,
 		.max_cycles = (uint64_t)llround(o->duration_s / period_s),
 		.cycle = cycle,
 		.arg = &L,
@@ -193,7 +193,7 @@ int rtl_latency_run(struct rtl_config *c, const struct rtl_latency_opts *o)
 	th = rt_thread_start(&to, why);
 	if (!th) {
 		fprintf(stderr, "rtloop: %s\n", why);
-		rc = c->rt.refuse_degraded ? 2 : 1;
+		rc = c->off.rtl.rt.refuse_degraded ? 2 : 1;
 		goto out;
 	}
 	if (rt_thread_degraded(th, &cwhy))

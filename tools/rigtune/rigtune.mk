@@ -12,7 +12,7 @@ TUNE_SRC := $(sort $(wildcard tools/rigtune/tune_*.c))
 RIGTUNE_SRC := $(sort $(wildcard tools/rigtune/rigtune*.c))
 LIBTUNE := $(LIB)/libtune.a
 LIBS += $(LIBTUNE)
-TUNE_LIBS := $(LIBTUNE) $(LIBPLANT) $(LIBCONTROL) $(LIBCFG)
+TUNE_LIBS := $(LIBTUNE) $(LIB)/liboffline.a $(LIBCONTROL) $(LIBPLANT) $(LIBRTLSCHEMA) $(LIBCFG)
 TUNE_LDLIBS := $(CFG_LDLIBS) -lgsl -lgslcblas -lm
 RIGTUNE := $(BIN)/rigtune
 BINS += $(RIGTUNE)
@@ -22,9 +22,10 @@ $(LIBTUNE): $(patsubst %.c,$(OBJ)/%.o,$(TUNE_SRC))
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
 
-# The program also accepts rtloop's [rtloop] and [bus] sections of the
-# shared files (their schema tables alone, $(LIBRTLSCHEMA)).
-$(RIGTUNE): $(patsubst %.c,$(OBJ)/%.o,$(RIGTUNE_SRC)) $(LIBRTLSCHEMA) $(TUNE_LIBS)
+# The configuration is loaded through rigsim's offline_config_load (every
+# section of the rig's files; liboffline by path: tools/rigsim's fragment is
+# read after this one).
+$(RIGTUNE): $(patsubst %.c,$(OBJ)/%.o,$(RIGTUNE_SRC)) $(TUNE_LIBS)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(LDFLAGS) $^ -o $@ $(TUNE_LDLIBS)

@@ -19,7 +19,7 @@
 #include <stddef.h>
 
 #include "rtloop/ctl_params.h"
-#include "rtloop/rtloop_schema.h"
+#include "tools/rigsim/offline.h"
 #include "tools/rigsim/plant_params.h"
 #include "tools/rigtune/tune_design.h"
 #include "tools/rigtune/tune_json.h"
@@ -55,9 +55,7 @@ struct rt_opts {
 };
 
 struct rt_ctx {
-	struct plant_params pp;
-	struct ctl_params cp;
-	struct rtl_sections rtl; /* [rtloop], [bus]: accepted, not used */
+	struct offline_config cfg; /* every section; rigtune uses .plant and .ctl */
 	struct tune_rig rig;
 	struct tune_tf g;      /* the loop without the controller */
 	const char *op_source; /* where the operating point came from */

@@ -139,7 +139,7 @@ int rt_envelope(const struct rt_opts *o)
 	}
 	struct tune_envelope env;
 	char err[TUNE_ERR_MAX], csv[1024], bnd[1024];
-	if (tune_envelope_compute(&c.rig, &c.pp, &e, &env, err) < 0) {
+	if (tune_envelope_compute(&c.rig, &c.cfg.plant, &e, &env, err) < 0) {
 		rt_err("envelope: %s", err);
 		return RT_FAIL;
 	}

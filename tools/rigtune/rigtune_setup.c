@@ -1,7 +1,7 @@
 /*
- * rigtune_setup.c - loading the configuration (the plant's, the
- * controller's and rtloop's [rtloop]/[bus] schemas in one cfg_load call;
- * only the first two are used), the operating point, the loop, and the
+ * rigtune_setup.c - loading the configuration (every section, through
+ * offline_config_load; the plant's and the controller's are used), the
+ * operating point, the loop, and the
  * text/JSON report of the plant and the loop's elements.
  *
  * Invariants
@@ -21,36 +21,22 @@
 
 int rt_setup(const struct rt_opts *o, struct rt_ctx *c)
 {
-	/* every section of the rig's files, so a shared file is accepted and
-	 * checked the way every program checks it */
-	struct cfg_schema s[PLANT_NSCHEMAS + 1 + RTL_SECTIONS_NSCHEMAS];
-	size_t n = plant_params_schemas(&c->pp, s);
-	s[n++] = ctl_params_schema(&c->cp);
-	n += rtl_sections_schemas(&c->rtl, s + n);
+	/* every section of the rig's files, loaded and checked the way every
+	 * program loads them */
 	char err[CFG_ERR_MAX];
-	if (cfg_load(o->config, s, n, o->sets, o->nsets, err) < 0) {
+	if (offline_config_load(&c->cfg, o->config, o->sets, o->nsets, err) < 0) {
 		rt_err("%s", err);
 		return RT_USAGE;
 	}
-	char perr[PLANT_ERR_MAX];
-	if (plant_params_check(&c->pp, perr) < 0) {
-		rt_err("%s: %s", o->config ? o->config : "defaults", perr);
-		return RT_USAGE;
-	}
-	const char *cerr = ctl_params_check(&c->cp);
-	if (cerr) {
-		rt_err("%s: %s", o->config ? o->config : "defaults", cerr);
-		return RT_USAGE;
-	}
-	const double wob = o->have_wob ? o->wob_n : c->cp.control.wob_setpoint_n;
+	const double wob = o->have_wob ? o->wob_n : c->cfg.ctl.control.wob_setpoint_n;
 	const double rpm =
-		o->have_rpm ? o->rpm : c->cp.control.omega_setpoint_rad_s * PLANT_RPM_PER_RAD_S;
+		o->have_rpm ? o->rpm : c->cfg.ctl.control.omega_setpoint_rad_s * PLANT_RPM_PER_RAD_S;
 	c->op_source = o->have_wob && o->have_rpm ? "--wob/--rpm"
 		       : o->have_wob || o->have_rpm
 			       ? "--wob/--rpm and control set points"
 			       : "control.wob_setpoint_n, control.omega_setpoint_rad_s";
 	char terr[TUNE_ERR_MAX];
-	if (tune_rig_from_params(&c->pp, &c->cp, wob, rpm, &c->rig, terr) < 0) {
+	if (tune_rig_from_params(&c->cfg.plant, &c->cfg.ctl, wob, rpm, &c->rig, terr) < 0) {
 		rt_err("%s", terr);
 		return RT_USAGE;
 	}
