@@ -16,3 +16,9 @@ $(OBJ)/tests/rigtune/test_rigtune_cli.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"
 $(TESTBIN)/test_rigtune_cli: | $(RIGTUNE)
 
 TESTS += $(TUNE_TESTS)
+
+# The design loop through the programs: rigtune's JSON design, run offline.
+$(eval $(call test_prog,test_mitigation,tests/rigtune/test_mitigation.c tests/rigtune/json_min.c,))
+$(TESTBIN)/test_mitigation: | $(RIGTUNE) $(RIGSIM)
+$(OBJ)/tests/rigtune/test_mitigation.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"' -DRIGSIM_BIN='"$(RIGSIM)"'
+TESTS += test_mitigation
