@@ -125,6 +125,33 @@ int tu_wait_child(pid_t pid, int timeout_ms)
 	}
 }
 
+char *tu_run(const char *cmd, int *status)
+{
+	FILE *p = popen(cmd, "r");
+	if (!p) {
+		fprintf(stderr, "tu_run: %s: %s\n", cmd, strerror(errno));
+		abort();
+	}
+	size_t cap = 1 << 16, n = 0, got;
+	char *out = malloc(cap);
+	if (!out)
+		abort();
+	while ((got = fread(out + n, 1, cap - 1 - n, p)) > 0) {
+		n += got;
+		if (n + 1 == cap) {
+			cap *= 2;
+			char *bigger = realloc(out, cap);
+			if (!bigger)
+				abort();
+			out = bigger;
+		}
+	}
+	out[n] = '\0';
+	int st = pclose(p);
+	*status = st != -1 && WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+	return out;
+}
+
 void tu_write_all(int fd, const void *buf, size_t n)
 {
 	const char *p = buf;

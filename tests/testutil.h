@@ -46,6 +46,11 @@ int tu_wait_child(pid_t pid, int timeout_ms);
 /* Sleeps for ms milliseconds (restarting on signals). */
 void tu_sleep_ms(long ms);
 
+/* Runs a shell command; returns what it wrote on stdout (malloc'd, NUL
+ * terminated; the caller frees it) and its exit status in *status (-1 when
+ * it did not exit normally). Asserts when it cannot be run. */
+char *tu_run(const char *cmd, int *status);
+
 /* Writes / reads exactly n bytes on a pipe; asserts on failure. */
 void tu_write_all(int fd, const void *buf, size_t n);
 void tu_read_all(int fd, void *buf, size_t n);

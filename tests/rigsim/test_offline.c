@@ -222,12 +222,11 @@ static int rigsim(const char *args, char *err, size_t n)
 {
 	char cmd[512];
 	snprintf(cmd, sizeof cmd, "%s %s 2>&1 >/dev/null", RIGSIM_BIN, args);
-	FILE *p = popen(cmd, "r");
-	assert_non_null(p);
-	size_t got = fread(err, 1, n - 1, p);
-	err[got] = '\0';
-	int st = pclose(p);
-	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+	int st;
+	char *out = tu_run(cmd, &st);
+	snprintf(err, n, "%s", out);
+	free(out);
+	return st;
 }
 
 static void test_program_exit_status_and_messages(void **state)

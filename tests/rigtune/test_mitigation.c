@@ -10,7 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 
 #include "tests/rigtune/json_min.h"
 #include "tests/testutil.h"
@@ -24,34 +23,11 @@
 
 #define TELEMETRY "--set telemetry.hold=true --set telemetry.delay=direct"
 
-/* Runs cmd, returns its stdout (malloc'd) and exit status in *st. */
-static char *run(const char *cmd, int *st)
-{
-	FILE *p = popen(cmd, "r");
-	assert_non_null(p);
-	size_t cap = 1 << 16, n = 0;
-	char *out = malloc(cap);
-	assert_non_null(out);
-	size_t got;
-	while ((got = fread(out + n, 1, cap - 1 - n, p)) > 0) {
-		n += got;
-		if (n + 1 == cap) {
-			cap *= 2;
-			out = realloc(out, cap);
-			assert_non_null(out);
-		}
-	}
-	out[n] = '\0';
-	int s = pclose(p);
-	*st = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-	return out;
-}
-
 static void test_rigtune_design_mitigates_stick_slip_offline(void **state)
 {
 	(void)state;
 	int st;
-	char *tune = run(RIGTUNE_BIN " -c config/sim.ini " TELEMETRY " --json", &st);
+	char *tune = tu_run(RIGTUNE_BIN " -c config/sim.ini " TELEMETRY " --json", &st);
 	assert_int_equal(st, 0);
 	assert_true(json_valid(tune));
 	bool exists = false;
@@ -69,7 +45,7 @@ static void test_rigtune_design_mitigates_stick_slip_offline(void **state)
 			    TELEMETRY " --set control.feedback_k_n_s2_per_rad=%.17g"
 				      " --set control.feedback_zc_per_s=%.17g --json",
 		 k, zc);
-	char *sim = run(cmd, &st);
+	char *sim = tu_run(cmd, &st);
 	assert_int_equal(st, 0);
 	assert_true(json_valid(sim));
 	char name[32];
