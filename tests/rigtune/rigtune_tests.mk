@@ -22,3 +22,9 @@ $(eval $(call test_prog,test_mitigation,tests/rigtune/test_mitigation.c tests/ri
 $(TESTBIN)/test_mitigation: | $(RIGTUNE) $(RIGSIM)
 $(OBJ)/tests/rigtune/test_mitigation.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"' -DRIGSIM_BIN='"$(RIGSIM)"'
 TESTS += test_mitigation
+
+# rigtune's verdicts against the offline simulation started near equilibrium.
+$(eval $(call test_prog,test_verdicts,tests/rigtune/test_verdicts.c tests/rigtune/json_min.c,))
+$(TESTBIN)/test_verdicts: | $(RIGTUNE) $(RIGSIM)
+$(OBJ)/tests/rigtune/test_verdicts.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"' -DRIGSIM_BIN='"$(RIGSIM)"'
+TESTS += test_verdicts

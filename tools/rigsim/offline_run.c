@@ -181,6 +181,23 @@ int offline_run(const struct offline_config *c, const struct scn *s,
 	double pos_cmd_m = 0;
 	uint32_t trips_seen = 0;
 	uint64_t contacts_seen = 0;
+	if (c->plant.sim.start == PLANT_START_EQUILIBRIUM) {
+		/* drilling steadily at the set points, the rock face where the
+		 * axial config puts it, then the perturbation */
+		const double w = c->ctl.control.omega_setpoint_rad_s;
+		const double f = c->ctl.control.wob_setpoint_n;
+		in.carriage_steps = llround((c->plant.axial.rock_face_m + f / c->plant.axial.k_ax_n_m) /
+					    step_m);
+		pos_cmd_m = (double)in.carriage_steps * step_m;
+		in.omega1_cmd_rad_s = w;
+		in.wob_cmd_n = f;
+		plant_reset_equilibrium(pl, w, f, in.carriage_steps);
+		double y[PLANT_NY];
+		plant_get_state(pl, y);
+		y[PLANT_Y_OMEGA2] += c->plant.sim.start_kick_rad_s;
+		plant_set_state(pl, y);
+		plant_truth(pl, &in, &po.truth);
+	}
 	phase_switch(&L, "start", 0.0);
 	if (o->csv && offline_csv_header(o->csv, s->path, NULL, c->plant.sim.seed) < 0)
 		goto write_error;

@@ -102,6 +102,7 @@ static const struct cfg_key sensors_keys[] = {
 };
 
 static const char *const couplings[] = { "spring", "rigid", NULL };
+static const char *const starts[] = { "rest", "equilibrium", NULL };
 
 static const struct cfg_key sim_keys[] = {
 	DBL("plant", struct plant_sim, "step_s", step_s, 1e-6, 0.01, "0.001", "s",
@@ -112,6 +113,12 @@ static const struct cfg_key sim_keys[] = {
 	  .offset = offsetof(struct plant_sim, coupling), .def = "spring", .unit = "",
 	  .choices = couplings,
 	  .doc = "spring: torsion spring and end stop; rigid: bit locked to the top drive" },
+	{ .section = "plant", .key = "start", .type = CFG_ENUM,
+	  .offset = offsetof(struct plant_sim, start), .def = "rest", .unit = "",
+	  .choices = starts,
+	  .doc = "offline start: rest, or equilibrium (drilling steadily at the controller's set points)" },
+	DBL("plant", struct plant_sim, "start_kick_rad_s", start_kick_rad_s, -100.0, 100.0, "0", "rad/s",
+	    "equilibrium start: perturbation added to the bit speed"),
 };
 
 #define NKEYS(t) (sizeof(t) / sizeof((t)[0]))

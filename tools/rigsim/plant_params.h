@@ -31,6 +31,11 @@
 
 #include "rtloop/cfg.h"
 
+enum plant_start {
+	PLANT_START_REST = 0,        /* everything still, off bottom */
+	PLANT_START_EQUILIBRIUM = 1, /* drilling steadily at the controller's set points */
+};
+
 enum plant_coupling {
 	PLANT_COUPLING_SPRING = 0, /* torsion spring between top drive and bit */
 	PLANT_COUPLING_RIGID = 1,  /* bit locked to the top drive (identification) */
@@ -88,6 +93,8 @@ struct plant_sim { /* [plant] */
 	double step_s; /* fixed integrator step */
 	int seed;      /* sensor noise seed */
 	int coupling;  /* enum plant_coupling */
+	int start;     /* enum plant_start: how the offline simulator starts */
+	double start_kick_rad_s; /* equilibrium start: added to the bit speed */
 };
 
 struct plant_params {

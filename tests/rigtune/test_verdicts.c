@@ -1,0 +1,113 @@
+/*
+ * test_verdicts.c - rigtune's verdicts agree with simulation: for designs
+ * inside and outside the region it reports (its own recommendation, no
+ * feedback, the recommendation with the sign of K flipped, another design
+ * it calls stable), `rigtune check K ZC --json` says stable or not, and the
+ * offline simulation of config/scenarios/perturb.scn, started at the
+ * drilling equilibrium with a kick, must decay (the bit-speed swing at
+ * 20-25 s below that of the first second) or grow (to more than twice it)
+ * accordingly. The
+ * field telemetry: hold 0.25 s, delay 0.5172 s.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tests/rigtune/json_min.h"
+#include "tests/testutil.h"
+
+#ifndef RIGTUNE_BIN
+#error "RIGTUNE_BIN must name rigtune"
+#endif
+#ifndef RIGSIM_BIN
+#error "RIGSIM_BIN must name rigsim"
+#endif
+
+#define TELEMETRY "--set telemetry.hold=true --set telemetry.delay=direct"
+
+static bool rigtune_stable(double k, double zc)
+{
+	char cmd[512];
+	snprintf(cmd, sizeof cmd, RIGTUNE_BIN " check %.17g %.17g -c config/sim.ini " TELEMETRY " --json",
+		 k, zc);
+	int st;
+	char *out = tu_run(cmd, &st);
+	assert_true(st == 0 || st == 1); /* 1: an unstable verdict */
+	bool stable;
+	assert_true(json_bool(out, "design.stable", &stable));
+	free(out);
+	assert_int_equal(st, stable ? 0 : 1);
+	return stable;
+}
+
+/* Peak-to-peak bit speed (RPM) in the first second (the kick and its first
+ * swings) and late in the run (20 to 25 s). */
+static void simulate(double k, double zc, double *early, double *late)
+{
+	char cmd[768];
+	snprintf(cmd, sizeof cmd,
+		 RIGSIM_BIN " --offline -c config/sim.ini --scenario config/scenarios/perturb.scn "
+			    TELEMETRY " --set plant.start=equilibrium --set plant.start_kick_rad_s=0.3"
+				      " --set control.omega_ramp_rad_s2=10000"
+				      " --set control.feedback_k_n_s2_per_rad=%.17g"
+				      " --set control.feedback_zc_per_s=%.17g --json",
+		 k, zc);
+	int st;
+	char *out = tu_run(cmd, &st);
+	assert_int_equal(st, 0);
+	double mn, mx, refused;
+	char name[16];
+	assert_true(json_number(out, "refused", &refused));
+	assert_true(refused == 0);
+	assert_true(json_string(out, "phases.0.name", name, sizeof name));
+	assert_string_equal(name, "start");
+	assert_true(json_number(out, "phases.0.omega2_min_rpm", &mn));
+	assert_true(json_number(out, "phases.0.omega2_max_rpm", &mx));
+	*early = mx - mn;
+	assert_true(json_string(out, "phases.3.name", name, sizeof name));
+	assert_string_equal(name, "late");
+	assert_true(json_number(out, "phases.3.omega2_min_rpm", &mn));
+	assert_true(json_number(out, "phases.3.omega2_max_rpm", &mx));
+	*late = mx - mn;
+	free(out);
+}
+
+static void test_verdicts_agree_with_simulation(void **state)
+{
+	(void)state;
+	int st;
+	char *tune = tu_run(RIGTUNE_BIN " -c config/sim.ini " TELEMETRY " --json", &st);
+	assert_int_equal(st, 0);
+	double k, zc;
+	assert_true(json_number(tune, "recommended.k_n_s2_per_rad", &k));
+	assert_true(json_number(tune, "recommended.zc_per_s", &zc));
+	free(tune);
+	const double designs[][2] = { { k, zc }, { 0, 1 }, { -k, zc }, { -3, -2 } };
+	int stable_seen = 0, unstable_seen = 0;
+	for (size_t i = 0; i < sizeof designs / sizeof designs[0]; i++) {
+		bool stable = rigtune_stable(designs[i][0], designs[i][1]);
+		double early, late;
+		simulate(designs[i][0], designs[i][1], &early, &late);
+		printf("K = %8.4f, zc = %8.4f: rigtune %-8s  simulation: swing %6.2f RPM in the "
+		       "first second, %6.2f RPM at 20-25 s\n",
+		       designs[i][0], designs[i][1], stable ? "stable" : "unstable", early, late);
+		if (stable) {
+			stable_seen++;
+			assert_true(late < early); /* decays */
+		} else {
+			unstable_seen++;
+			assert_true(late > 2.0 * early); /* grows well beyond the kick */
+		}
+	}
+	assert_true(stable_seen >= 2 && unstable_seen >= 2);
+}
+
+int main(void)
+{
+	tu_filter_from_env();
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_verdicts_agree_with_simulation),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
