@@ -17,14 +17,9 @@ $(TESTBIN)/test_rigtune_cli: | $(RIGTUNE)
 
 TESTS += $(TUNE_TESTS)
 
-# The design loop through the programs: rigtune's JSON design, run offline.
-$(eval $(call test_prog,test_mitigation,tests/rigtune/test_mitigation.c tests/rigtune/json_min.c,))
-$(TESTBIN)/test_mitigation: | $(RIGTUNE) $(RIGSIM)
-$(OBJ)/tests/rigtune/test_mitigation.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"' -DRIGSIM_BIN='"$(RIGSIM)"'
-TESTS += test_mitigation
-
-# rigtune's verdicts against the offline simulation started near equilibrium.
-$(eval $(call test_prog,test_verdicts,tests/rigtune/test_verdicts.c tests/rigtune/json_min.c,))
-$(TESTBIN)/test_verdicts: | $(RIGTUNE) $(RIGSIM)
-$(OBJ)/tests/rigtune/test_verdicts.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"' -DRIGSIM_BIN='"$(RIGSIM)"'
-TESTS += test_verdicts
+# The design loop through the programs: rigtune's JSON design run offline,
+# and rigtune's verdicts against simulations started near equilibrium.
+$(eval $(call test_prog,test_design_loop,tests/rigtune/test_design_loop.c tests/rigtune/json_min.c,))
+$(TESTBIN)/test_design_loop: | $(RIGTUNE) $(RIGSIM)
+$(OBJ)/tests/rigtune/test_design_loop.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"' -DRIGSIM_BIN='"$(RIGSIM)"'
+TESTS += test_design_loop
