@@ -91,50 +91,6 @@ static int lat_writer(void *p)
 	return 0;
 }
 
-static int lat_reader(void *p)
-{
-	const struct bus_arg *a = p;
-	struct bench_ctl *c = a->c;
-	const char *role = bench_reader_role[0];
-	bench_child_sched(BENCH_CPU_READER, 1, &c->reader[0], role);
-	struct bus_reader *r = open_reader(a, role);
-	const uint64_t start = bus_reader_cursor(r);
-	/* release: pairs with the writer's acquire in bench_wait_word(). */
-	atomic_fetch_add_explicit(&c->ready, 1, memory_order_release);
-	struct bench_rec rec;
-	uint64_t count = 0, received = 0, lost_total = 0, bad = 0;
-	uint32_t idle = 0;
-	while (count < a->n) {
-		uint64_t lost = 0;
-		int got = bus_reader_next(r, &rec, &lost);
-		int64_t now = got ? bus_now_ns() : 0;
-		count += lost;
-		lost_total += lost;
-		if (got) {
-			if (count >= a->n)
-				bench_child_fail("%s: the bus delivered more records than the "
-						 "writer published (%llu)",
-						 role, (unsigned long long)a->n);
-			a->lat[received++] = now - rec.h.t_ns;
-			if (!bench_rec_ok(&rec, start + count))
-				bad++;
-			count++;
-		} else {
-			bench_relax();
-			if ((++idle & 0xffffu) == 0) {
-				bench_check_deadline(c, role, "waiting for a record");
-				check_accounting(r, start, count, role);
-			}
-		}
-	}
-	check_accounting(r, start, count, role);
-	c->reader[0].received = received;
-	c->reader[0].lost = lost_total;
-	c->reader[0].bad = bad;
-	bus_reader_close(r);
-	return 0;
-}
-
 static int tp_writer(void *p)
 {
 	const struct bus_arg *a = p;
@@ -163,7 +119,9 @@ static int tp_writer(void *p)
 	return 0;
 }
 
-static int tp_reader(void *p)
+/* Both runs' reader: checks every record and the accounting; in the latency
+ * run (a->lat set) also takes now - t_ns of each record it receives. */
+static int reader(void *p)
 {
 	const struct bus_arg *a = p;
 	struct bench_ctl *c = a->c;
@@ -185,9 +143,16 @@ static int tp_reader(void *p)
 	while (count < a->n) {
 		uint64_t lost = 0;
 		int got = bus_reader_next(r, &rec, &lost);
+		int64_t now = got && a->lat ? bus_now_ns() : 0;
 		count += lost;
 		lost_total += lost;
 		if (got) {
+			if (count >= a->n)
+				bench_child_fail("%s: the bus delivered more records than the "
+						 "writer published (%llu)",
+						 role, (unsigned long long)a->n);
+			if (a->lat)
+				a->lat[received] = now - rec.h.t_ns;
 			if (!bench_rec_ok(&rec, start + count))
 				bad++;
 			count++;
@@ -236,7 +201,7 @@ int bench_bus_latency(struct bench_ctl *c, int64_t *samples, size_t n, struct be
 			     .lat = samples };
 	const struct bench_role roles[] = {
 		{ "bus writer", lat_writer, &a, &c->writer, 1 },
-		{ bench_reader_role[0], lat_reader, &a, &c->reader[0], 1 },
+		{ bench_reader_role[0], reader, &a, &c->reader[0], 1 },
 	};
 	int rc = bench_run(c, 30000000000LL, roles, 2);
 	unlink_channel(a.channel, rc == 0);
@@ -263,7 +228,7 @@ int bench_bus_throughput(struct bench_ctl *c, int nreaders, struct bench_tp *out
 			roles[j] = (struct bench_role){ "bus writer", tp_writer, &a[j], &c->writer,
 							1 };
 		else
-			roles[j] = (struct bench_role){ bench_reader_role[j - 1], tp_reader, &a[j],
+			roles[j] = (struct bench_role){ bench_reader_role[j - 1], reader, &a[j],
 							&c->reader[j - 1], 1 };
 	}
 	int rc = bench_run(c, 10000000000LL, roles, 1 + nreaders);

@@ -81,35 +81,6 @@ static int lat_producer(void *p)
 	return 0;
 }
 
-static int lat_consumer(void *p)
-{
-	const struct ck_arg *a = p;
-	struct bench_ctl *c = a->c;
-	const char *role = "ck_ring consumer";
-	bench_child_sched(BENCH_CPU_READER, 1, &c->reader[0], role);
-	/* release: pairs with the producer's acquire in bench_wait_word(). */
-	atomic_store_explicit(&c->ready, 1, memory_order_release);
-	struct bench_rec rec;
-	uint64_t got = 0, bad = 0;
-	uint32_t spins = 0;
-	while (got < a->n) {
-		if (!ck_ring_dequeue_spsc_bench(&a->area->ring, a->area->buf, &rec)) {
-			bench_relax();
-			if ((++spins & 0xffffu) == 0)
-				bench_check_deadline(c, role, "waiting for a record");
-			continue;
-		}
-		int64_t now = bus_now_ns();
-		a->lat[got] = now - rec.h.t_ns;
-		if (!bench_rec_ok(&rec, got))
-			bad++;
-		got++;
-	}
-	c->reader[0].received = got;
-	c->reader[0].bad = bad;
-	return 0;
-}
-
 static int tp_producer(void *p)
 {
 	const struct ck_arg *a = p;
@@ -133,7 +104,9 @@ static int tp_producer(void *p)
 	return 0;
 }
 
-static int tp_consumer(void *p)
+/* Both runs' consumer: checks every record; in the latency run (a->lat set)
+ * also takes now - t_ns of each. */
+static int consumer(void *p)
 {
 	const struct ck_arg *a = p;
 	struct bench_ctl *c = a->c;
@@ -151,6 +124,8 @@ static int tp_consumer(void *p)
 				bench_check_deadline(c, role, "waiting for a record");
 			continue;
 		}
+		if (a->lat)
+			a->lat[got] = bus_now_ns() - rec.h.t_ns;
 		if (!bench_rec_ok(&rec, got))
 			bad++;
 		got++;
@@ -182,7 +157,7 @@ int bench_ck_latency(struct bench_ctl *c, int64_t *samples, size_t n, int64_t pe
 			    .period_ns = period_ns };
 	const struct bench_role roles[] = {
 		{ "ck_ring producer", lat_producer, &a, &c->writer, 1 },
-		{ "ck_ring consumer", lat_consumer, &a, &c->reader[0], 1 },
+		{ "ck_ring consumer", consumer, &a, &c->reader[0], 1 },
 	};
 	int rc = bench_run(c, 30000000000LL, roles, 2);
 	bench_shared_unmap(area, sizeof *area);
@@ -201,7 +176,7 @@ int bench_ck_throughput(struct bench_ctl *c, uint64_t n, struct bench_tp *out)
 	struct ck_arg a = { .c = c, .area = area, .n = n };
 	const struct bench_role roles[] = {
 		{ "ck_ring producer", tp_producer, &a, &c->writer, 1 },
-		{ "ck_ring consumer", tp_consumer, &a, &c->reader[0], 1 },
+		{ "ck_ring consumer", consumer, &a, &c->reader[0], 1 },
 	};
 	int rc = bench_run(c, 10000000000LL, roles, 2);
 	bench_shared_unmap(area, sizeof *area);
