@@ -21,7 +21,7 @@
 #include "rtloop/rtloop_cmds.h"
 #include "rtloop/rtloop_core.h"
 #include "rtloop/rtloop_daemon.h"
-#include "rtloop/rtloop_notify.h"
+#include "rtloop/rt_notify.h"
 #include "rtloop/rtloop_super.h"
 #include "rtloop/sock_server.h"
 
@@ -44,7 +44,7 @@ struct daemon {
 	struct rt_thread *th;
 	struct sock_server *srv;
 	struct rtl_cmds *cmds;
-	struct rtl_notify notify;
+	struct rt_notify notify;
 	struct rtl_super super;
 	struct cfg_schema schemas[RTL_NSCHEMAS];
 	size_t nschemas;
@@ -224,7 +224,7 @@ static int start(struct daemon *d)
 	snprintf(status, sizeof status, "running: period %g s, %s priority %d, socket %s",
 		 c->off.ctl.control.period_s, rt_thread_degraded(d->th, NULL) ? "DEGRADED" : "SCHED_FIFO",
 		 c->off.rtl.rt.priority, c->off.rtl.rt.socket_path);
-	rtl_notify_ready(&d->notify, status);
+	rt_notify_ready(&d->notify, status);
 	fprintf(stderr, "rtloop: %s, bus instance %s\n", status, c->off.rtl.bus.instance);
 	return 0;
 }
@@ -272,7 +272,7 @@ static int main_loop(struct daemon *d)
 		if (stop && !d->stopping) {
 			fprintf(stderr, "rtloop: stop requested: commanding idle (feed 0, top drive "
 				"ramped down)\n");
-			rtl_notify_stopping(&d->notify);
+			rt_notify_stopping(&d->notify, "stopping: commanding idle");
 			d->stopping = d->cmds->stopping = true;
 			d->stop_deadline_ns = now + llround(d->cfg->off.rtl.rt.stop_timeout_s * 1e9);
 		}
@@ -283,7 +283,7 @@ static int main_loop(struct daemon *d)
 		rtl_super_tick(&d->super, now, d->ctl_r, d->th);
 		struct rt_status st;
 		if (rt_thread_status(d->th, &st))
-			rtl_notify_tick(&d->notify, now, st.cycles);
+			rt_notify_tick(&d->notify, now, st.cycles);
 		if (!d->stopping)
 			continue;
 		struct ch_ctl_rec r;
@@ -333,7 +333,7 @@ int rtl_daemon_run(struct rtl_config *cfg)
 	d.cfg = cfg;
 	d.sigfd = -1;
 	d.nschemas = rtl_schemas(cfg, d.schemas);
-	rtl_notify_init(&d.notify);
+	rt_notify_init(&d.notify, "rtloop");
 	int rc = block_signals(&d) < 0 ? 1 : realtime_checks(&d);
 	if (rc == 0 && open_bus(&d) < 0)
 		rc = 1;

@@ -30,13 +30,13 @@
 #define CH_CTL "ctl"
 #define CH_TRUTH "truth"
 
-#define CH_TYPE_XBEE BUS_TYPE(0x0001, 1)
+#define CH_TYPE_XBEE BUS_TYPE(0x0001, 2) /* v2: frames_aborted, escape_errors */
 #define CH_TYPE_SERVO BUS_TYPE(0x0002, 1)
 #define CH_TYPE_LOADCELL BUS_TYPE(0x0003, 1)
 #define CH_TYPE_STEPPER BUS_TYPE(0x0004, 1)
 #define CH_TYPE_CMD BUS_TYPE(0x0005, 1)
 #define CH_TYPE_CTL BUS_TYPE(0x0006, 2) /* v2: wakeup_max_ns, rt_flags, requests */
-#define CH_TYPE_TRUTH BUS_TYPE(0x0007, 1)
+#define CH_TYPE_TRUTH BUS_TYPE(0x0007, 2) /* v2: the emulated devices' own counters */
 
 #define CH_RSSI_NONE INT32_MIN
 
@@ -60,7 +60,11 @@ struct ch_xbee_rec {
 	uint64_t payload_errors;
 	uint64_t bytes_discarded;   /* garbage skipped while resynchronising */
 	uint64_t samples_missed;    /* gaps in sample_counter */
+	uint64_t frames_aborted;    /* mode 2: a delimiter inside a frame (a truncated frame) */
+	uint64_t escape_errors;     /* mode 2: an escape followed by a delimiter */
+	uint64_t device_losses;     /* the serial device went away (reopened since) */
 };
+enum { CH_XBEE_LINK_UP = 0, CH_XBEE_LINK_NO_DATA = 1, CH_XBEE_LINK_DEVICE_LOST = 2 };
 
 /* servod: the top drive. */
 struct ch_servo_rec {
@@ -166,14 +170,32 @@ enum {
 	CH_RT_DMA = 1u << 2,        /* /dev/cpu_dma_latency held at 0 */
 };
 
-/* rigsim (emulated and offline rig): the model's true state. */
+/* rigsim (emulated and offline rig): the model's true state, one record per
+ * model step, and what the emulated devices did (so tests can compare what
+ * the drivers report with what happened). */
 struct ch_truth_rec {
-	struct bus_rec_head h;
+	struct bus_rec_head h;    /* t_ns: the step's wall time (CLOCK_MONOTONIC) */
+	double model_t_s;         /* the model's own time */
 	double omega1_rad_s, omega2_rad_s, windup_rad;
 	double wob_n, tob_nm, depth_m, carriage_m;
+	double omega1_cmd_rad_s;  /* the top-drive speed command the model follows */
 	uint64_t stop_contacts;
 	uint32_t stop_contact;    /* 1 while the end stop presses */
-	uint32_t pad0;
+	uint32_t limits;          /* CH_LIMIT_* as the switches read (faults included) */
+	/* the lead screw (virtual GPIO chip) */
+	int64_t carriage_steps;   /* net STEP rising edges, + toward the rock */
+	uint64_t step_edges;      /* STEP rising edges seen */
+	uint64_t steps_disabled;  /* STEP edges while the driver was disabled (ignored) */
+	uint64_t gpio_lost;       /* gpio-out records lost (must stay 0) */
+	uint32_t gpio_out;        /* GPIO_OUT_* levels last seen */
+	uint32_t xbee_counter;    /* sample counter of the latest down-hole sample taken */
+	/* the down-hole sensor's link */
+	uint64_t xbee_samples;    /* samples taken (frames built) */
+	uint64_t xbee_frames;     /* frames queued whole and good */
+	uint64_t xbee_garbage_bursts, xbee_garbage_bytes;
+	uint64_t xbee_bad_checksums, xbee_truncated, xbee_dropped;
+	uint64_t xbee_overflows;  /* frames not queued: the pty's reader is not keeping up */
+	uint64_t overruns;        /* model periods missed (real time) */
 };
 
 _Static_assert(sizeof(struct ch_xbee_rec) % 8 == 0, "record size");

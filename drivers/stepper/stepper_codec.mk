@@ -20,3 +20,7 @@ $(LIBGPIOPORT): $(patsubst %.c,$(OBJ)/%.o,$(GPIO_PORT_SRC))
 	@mkdir -p $(@D)
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
+
+# stepperd's configuration section, in the one list every program loads
+# (tools/rigsim/offline.h).
+CONFIG_SCHEMA_SRC += drivers/stepper/stepperd_schema.c

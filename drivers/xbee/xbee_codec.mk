@@ -15,7 +15,11 @@ LIBSERIAL := $(LIB)/libseriallink.a
 LIBS += $(LIBSERIAL)
 SERIAL_LDLIBS := -luring
 
-$(LIBSERIAL): $(OBJ)/drivers/xbee/serial_link.o
+$(LIBSERIAL): $(OBJ)/drivers/xbee/serial_link.o $(OBJ)/drivers/xbee/serial_speed.o
 	@mkdir -p $(@D)
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
+
+# xbeed's configuration section, in the one list every program loads
+# (tools/rigsim/offline.h).
+CONFIG_SCHEMA_SRC += drivers/xbee/xbeed_schema.c drivers/xbee/serial_speed.c

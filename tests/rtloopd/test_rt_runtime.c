@@ -10,7 +10,7 @@
  *    next future period without a catch-up burst, rt_thread_current();
  *  - without privilege (a child as nobody): SCHED_FIFO refused with the
  *    reason, degraded or refused as asked;
- *  - the watchdog (rtloop_notify): WATCHDOG=1 only while the cycle count
+ *  - the watchdog (rt_notify): WATCHDOG=1 only while the cycle count
  *    advances.
  */
 #include <errno.h>
@@ -28,7 +28,7 @@
 #include "rtloop/rt_snap.h"
 #include "rtloop/rt_thread.h"
 #include "rtloop/rtloop_mbox.h"
-#include "rtloop/rtloop_notify.h"
+#include "rtloop/rt_notify.h"
 #include "tests/testutil.h"
 
 static void test_hist_bins_and_quantiles(void **state)
@@ -308,20 +308,20 @@ static void test_watchdog_fed_only_on_progress(void **state)
 	assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
 	setenv("NOTIFY_SOCKET", path, 1);
 	setenv("WATCHDOG_USEC", "100000", 1); /* kicks due every 25 ms */
-	struct rtl_notify n;
-	rtl_notify_init(&n); /* sd_notify reads NOTIFY_SOCKET at each call: kept set */
+	struct rt_notify n;
+	rt_notify_init(&n, "test"); /* sd_notify reads NOTIFY_SOCKET at each call: kept set */
 	assert_int_equal(n.watchdog_ns, 100000000);
 	const int64_t ms = 1000000;
 	int64_t t0 = 1000 * ms;
-	rtl_notify_tick(&n, t0, 10);            /* progress: kick */
-	rtl_notify_tick(&n, t0 + 10 * ms, 20);  /* not due yet */
+	rt_notify_tick(&n, t0, 10);            /* progress: kick */
+	rt_notify_tick(&n, t0 + 10 * ms, 20);  /* not due yet */
 	assert_int_equal(watchdog_kicks(fd), 1);
-	rtl_notify_tick(&n, t0 + 30 * ms, 20);  /* due, progress: kick */
-	rtl_notify_tick(&n, t0 + 60 * ms, 20);  /* due, no progress: none */
-	rtl_notify_tick(&n, t0 + 90 * ms, 20);  /* still stalled: none */
+	rt_notify_tick(&n, t0 + 30 * ms, 20);  /* due, progress: kick */
+	rt_notify_tick(&n, t0 + 60 * ms, 20);  /* due, no progress: none */
+	rt_notify_tick(&n, t0 + 90 * ms, 20);  /* still stalled: none */
 	assert_int_equal(watchdog_kicks(fd), 1);
 	assert_true(n.stalled_said);
-	rtl_notify_tick(&n, t0 + 120 * ms, 21); /* moving again: kick */
+	rt_notify_tick(&n, t0 + 120 * ms, 21); /* moving again: kick */
 	assert_int_equal(watchdog_kicks(fd), 1);
 	unsetenv("NOTIFY_SOCKET");
 	unsetenv("WATCHDOG_USEC");

@@ -26,7 +26,10 @@
 
 #include "rtloop/cfg.h"
 #include "rtloop/ctl_params.h"
+#include "drivers/stepper/stepperd_schema.h"
+#include "drivers/xbee/xbeed_schema.h"
 #include "rtloop/rtloop_schema.h"
+#include "tools/rigsim/emu_schema.h"
 #include "tools/rigsim/offline_stats.h"
 #include "tools/rigsim/plant_params.h"
 #include "tools/rigsim/scenario.h"
@@ -41,9 +44,12 @@ struct offline_config {
 	struct plant_params plant;
 	struct ctl_params ctl;
 	struct rtl_sections rtl; /* [rtloop] [bus] */
+	struct xbeed_params xbeed;
+	struct stepperd_params stepperd;
+	struct emu_params emu;   /* [emulator] */
 };
 
-#define OFFLINE_NSCHEMAS (PLANT_NSCHEMAS + 1 + RTL_SECTIONS_NSCHEMAS)
+#define OFFLINE_NSCHEMAS (PLANT_NSCHEMAS + 1 + RTL_SECTIONS_NSCHEMAS + 3)
 
 /* The schemas of every section, aimed at *c. Returns OFFLINE_NSCHEMAS. */
 size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_NSCHEMAS]);

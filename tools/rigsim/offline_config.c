@@ -1,7 +1,8 @@
 /*
  * offline_config.c - the rig's configuration: every module's sections
- * (plant, controller, rtloop and bus) loaded from one file in one pass so
- * that a key two modules share ([rig]) sets both, then the cross-checks.
+ * (plant, controller, rtloop and bus, the drivers, the emulator) loaded
+ * from one file in one pass so that a key two modules share ([rig]) sets
+ * both, then the cross-checks.
  */
 #include <stdio.h>
 
@@ -12,6 +13,9 @@ size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_N
 	size_t n = plant_params_schemas(&c->plant, out);
 	out[n++] = ctl_params_schema(&c->ctl);
 	n += rtl_sections_schemas(&c->rtl, out + n);
+	out[n++] = xbeed_schema(&c->xbeed);
+	out[n++] = stepperd_schema(&c->stepperd);
+	out[n++] = emu_schema(&c->emu);
 	return n;
 }
 
@@ -28,6 +32,12 @@ int offline_config_load(struct offline_config *c, const char *path, const char *
 		return -1;
 	}
 	const char *why = ctl_params_check(&c->ctl);
+	if (!why)
+		why = xbeed_params_check(&c->xbeed);
+	if (!why)
+		why = stepperd_params_check(&c->stepperd);
+	if (!why)
+		why = emu_params_check(&c->emu);
 	if (why) {
 		snprintf(err, CFG_ERR_MAX, "%s: %s", path ? path : "defaults", why);
 		return -1;

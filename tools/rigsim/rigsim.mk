@@ -3,7 +3,7 @@
 
 RIGSIM_SRC := tools/rigsim/scenario.c tools/rigsim/offline_config.c tools/rigsim/offline_run.c \
 	tools/rigsim/offline_stats.c tools/rigsim/offline_csv.c tools/rigsim/offline_report.c \
-	tools/rigsim/offline_plateaus.c
+	tools/rigsim/offline_plateaus.c tools/rigsim/emu_schema.c $(CONFIG_SCHEMA_SRC)
 LIBOFFLINE := $(LIB)/liboffline.a
 LIBS += $(LIBOFFLINE)
 OFFLINE_LIBS := $(LIBOFFLINE) $(LIBCONTROL) $(LIBPLANT) $(LIBRTLSCHEMA) $(LIBCFG)

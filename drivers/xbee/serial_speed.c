@@ -1,0 +1,26 @@
+/*
+ * serial_speed.c - the termios speed constant of a baud rate (see
+ * serial_link.h). Pure, apart from the link, so that the configuration
+ * checks can use it without liburing.
+ */
+#include <termios.h>
+
+#include "drivers/xbee/serial_link.h"
+
+unsigned serial_speed(int baud)
+{
+	switch (baud) {
+	case 1200: return B1200;
+	case 2400: return B2400;
+	case 4800: return B4800;
+	case 9600: return B9600;
+	case 19200: return B19200;
+	case 38400: return B38400;
+	case 57600: return B57600;
+	case 115200: return B115200;
+	case 230400: return B230400;
+	case 460800: return B460800;
+	case 921600: return B921600;
+	}
+	return 0;
+}
