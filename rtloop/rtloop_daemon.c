@@ -10,11 +10,9 @@
  */
 #include <errno.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/signalfd.h>
 #include <unistd.h>
 
 #include "rtloop/rtloop_chan.h"
@@ -22,6 +20,7 @@
 #include "rtloop/rtloop_core.h"
 #include "rtloop/rtloop_daemon.h"
 #include "rtloop/rt_notify.h"
+#include "rtloop/rt_sig.h"
 #include "rtloop/rtloop_super.h"
 #include "rtloop/sock_server.h"
 
@@ -87,20 +86,8 @@ static void *alloc_touched(size_t n)
 
 static int block_signals(struct daemon *d)
 {
-	sigset_t set;
-	sigemptyset(&set);
-	sigaddset(&set, SIGTERM);
-	sigaddset(&set, SIGINT);
-	if (pthread_sigmask(SIG_BLOCK, &set, NULL) != 0 ||
-	    (d->sigfd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC)) < 0) {
-		fprintf(stderr, "rtloop: signalfd: %s\n", strerror(errno));
-		return -1;
-	}
-	if (signal(SIGPIPE, SIG_IGN) == SIG_ERR) {
-		fprintf(stderr, "rtloop: ignoring SIGPIPE: %s\n", strerror(errno));
-		return -1;
-	}
-	return 0;
+	d->sigfd = rt_sig_open("rtloop");
+	return d->sigfd < 0 ? -1 : 0;
 }
 
 /* Step 3 of rtloop_daemon.h; 0, or the exit status. */
@@ -232,12 +219,11 @@ static int start(struct daemon *d)
 /* Reads the signalfd: true when a stop was asked. *again: a second one. */
 static void read_signals(struct daemon *d, bool *stop, bool *again)
 {
-	struct signalfd_siginfo si;
-	while (read(d->sigfd, &si, sizeof si) == (ssize_t)sizeof si) {
-		if (d->stopping || *stop)
-			*again = true;
+	int n = rt_sig_read(d->sigfd);
+	if (n > 1 || (n > 0 && (d->stopping || *stop)))
+		*again = true;
+	if (n > 0)
 		*stop = true;
-	}
 }
 
 static bool at_rest(struct daemon *d, struct ch_ctl_rec *r)

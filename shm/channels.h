@@ -195,7 +195,9 @@ struct ch_truth_rec {
 	uint64_t xbee_garbage_bursts, xbee_garbage_bytes;
 	uint64_t xbee_bad_checksums, xbee_truncated, xbee_dropped;
 	uint64_t xbee_overflows;  /* frames not queued: the pty's reader is not keeping up */
-	uint64_t overruns;        /* model periods missed (real time) */
+	uint64_t xbee_flushes;    /* the line was full (no reader) and its unread bytes dropped */
+	uint64_t xbee_write_errors;
+	uint64_t overruns;        /* model thread wake-ups missed (the model caught up) */
 };
 
 _Static_assert(sizeof(struct ch_xbee_rec) % 8 == 0, "record size");

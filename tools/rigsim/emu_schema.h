@@ -16,7 +16,7 @@
 
 #include "rtloop/cfg.h"
 
-enum emu_direct { EMU_DIRECT = 0, EMU_OFF = 1 };
+enum emu_device { EMU_DIRECT = 0, EMU_OFF = 1 };
 enum emu_limit_fault {
 	EMU_LIMIT_OK = 0,       /* switches follow the carriage */
 	EMU_LIMIT_STUCK_HIT,    /* the chosen switch reads hit whatever the carriage */
@@ -40,8 +40,8 @@ struct emu_params {
 	int xbee_rssi_dbm;        /* RSSI put in 0x80 / 0x81 frames */
 	double battery_v;         /* the sensor's battery voltage */
 	/* devices played directly on the bus until their wire protocols exist */
-	int servo;                /* enum emu_direct */
-	int loadcell;             /* enum emu_direct */
+	int servo;                /* enum emu_device */
+	int loadcell;             /* enum emu_device */
 	double cmd_stale_s;       /* direct servo: cmd older than this commands 0 */
 	/* limit switches: carriage positions where they are hit */
 	double limit_lower_m;     /* feed end: hit at or beyond */

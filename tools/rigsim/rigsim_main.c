@@ -1,10 +1,11 @@
 /*
- * rigsim_main.c - the rigsim command line. This build carries the offline
- * simulator (`rigsim --offline`); the real-time emulated rig joins it with
- * its device emulators.
+ * rigsim_main.c - the rigsim command line: the emulated rig in real time
+ * (`rigsim -c FILE`, tools/rigsim/emu.h) or the offline simulator
+ * (`rigsim --offline`, tools/rigsim/offline.h).
  *
- * Exit status: 0 done, 1 the run failed (output error), 2 usage,
- * configuration or scenario error (nothing was run).
+ * Exit status: 0 done, 1 the run failed (output error, the emulated rig
+ * could not be set up), 2 usage, configuration or scenario error (nothing
+ * was run), or refused degraded.
  */
 #include <errno.h>
 #include <getopt.h>
@@ -13,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "tools/rigsim/emu.h"
 #include "tools/rigsim/offline.h"
 #include "tools/rigsim/offline_report.h"
 
@@ -20,10 +22,15 @@
 
 static void usage(FILE *f)
 {
-	fputs("usage: rigsim --offline -c FILE --scenario FILE [--set section.key=value ...]\n"
+	fputs("usage: rigsim -c FILE [--set section.key=value ...]\n"
+	      "       rigsim --offline -c FILE --scenario FILE [--set section.key=value ...]\n"
 	      "              [--out RUN.csv] [--decimate N] [--plateaus FILE.csv] [--json]\n"
 	      "       rigsim --dump-config [-c FILE] [--set ...]\n"
 	      "\n"
+	      "  (no --offline)     the emulated rig: the model in real time on its own\n"
+	      "                     SCHED_FIFO thread, playing the devices for the drivers\n"
+	      "                     ([emulator] in config/sim.ini), ground truth on the bus\n"
+	      "                     (truth channel), until SIGTERM or emulator.duration_s\n"
 	      "  --offline          step the plant model and the control library together, as\n"
 	      "                     fast as the CPU allows, driven by a scenario file\n"
 	      "  -c, --config FILE  configuration (config/sim.ini); without it, the defaults\n"
@@ -117,10 +124,13 @@ int main(int argc, char **argv)
 		return fflush(stdout) == 0 ? 0 : 1;
 	}
 	if (!offline) {
-		fputs("rigsim: this build runs the offline simulator only: add --offline (the "
-		      "real-time emulated rig comes with the device emulators)\n",
-		      stderr);
-		return 2;
+		if (scenario || out || plateaus || json) {
+			fputs("rigsim: --scenario, --out, --plateaus and --json belong to --offline (the "
+			      "emulated rig takes its commands from rtloop)\n",
+			      stderr);
+			return 2;
+		}
+		return emu_run(&cfg);
 	}
 	if (!scenario) {
 		fputs("rigsim: --offline needs --scenario FILE (e.g. config/scenarios/stickslip.scn)\n",

@@ -1,0 +1,342 @@
+/*
+ * emu.c - rigsim's real-time mode: set-up, the model period and the main
+ * loop (see emu.h for the period's steps and the exit statuses).
+ *
+ * Ownership: struct emu_rt (plant, devices' state, writers) belongs to the
+ * real-time thread between rt_thread_start() and rt_thread_join(); the main
+ * thread touches it only before and after, except the two reader pointers
+ * it hands over (emu_gpio.h, emu_direct.h, each an atomic release/acquire
+ * pair).
+ */
+#include <errno.h>
+#include <math.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "rtloop/rt_notify.h"
+#include "rtloop/rt_proc.h"
+#include "rtloop/rt_sig.h"
+#include "rtloop/rt_thread.h"
+#include "rtloop/rtloop_config.h"
+#include "shm/channels.h"
+#include "tools/rigsim/emu.h"
+#include "tools/rigsim/emu_direct.h"
+#include "tools/rigsim/emu_gpio.h"
+#include "tools/rigsim/emu_pty.h"
+#include "tools/rigsim/emu_xbee.h"
+#include "tools/rigsim/plant.h"
+
+#define HEAP_RESERVE (4u << 20)
+#define MAIN_TICK_MS 10
+
+struct emu_rt {
+	struct plant plant;
+	struct plant_input in;
+	struct plant_output out;
+	struct emu_xbee xbee;
+	struct emu_pty pty;
+	struct emu_gpio gpio;
+	struct emu_direct direct;
+	struct bus_writer *truth_w;
+	int64_t period_ns;
+	int64_t last_wake_ns;
+	uint64_t last_overruns;
+	uint64_t catch_up_steps, flushes, write_errors;
+	int last_write_errno;
+};
+
+static void line(struct emu_rt *e, int64_t now_ns)
+{
+	int64_t dt = e->last_wake_ns ? now_ns - e->last_wake_ns : e->period_ns;
+	e->last_wake_ns = now_ns;
+	size_t due = emu_xbee_due(&e->xbee, dt);
+	if (due > 0) {
+		int unread = emu_pty_unread(&e->pty);
+		if (unread > EMU_PTY_BACKLOG) {
+			/* nobody reads the line (no xbeed yet): a real radio drops
+			 * what its host does not take; so do we, oldest first */
+			if (emu_pty_flush(&e->pty) < 0)
+				e->write_errors++;
+			e->flushes++;
+		} else if (unread < 0) {
+			e->write_errors++;
+			e->last_write_errno = -unread;
+		}
+	}
+	while (due > 0) {
+		const uint8_t *p;
+		size_t n = emu_xbee_peek(&e->xbee, &p, due);
+		ssize_t w = emu_pty_write(&e->pty, p, n);
+		if (w < 0) {
+			e->write_errors++;
+			e->last_write_errno = (int)-w;
+			return;
+		}
+		if (w == 0)
+			return; /* the line is full: the bytes wait in the queue */
+		emu_xbee_sent(&e->xbee, (size_t)w);
+		due -= (size_t)w;
+	}
+}
+
+static void publish_truth(struct emu_rt *e, int64_t now_ns)
+{
+	const struct plant_truth *t = &e->out.truth;
+	const struct emu_xbee_counts *x = &e->xbee.n;
+	struct ch_truth_rec r = {
+		.h.t_ns = now_ns,
+		.model_t_s = t->t_s,
+		.omega1_rad_s = t->omega1_rad_s,
+		.omega2_rad_s = t->omega2_rad_s,
+		.windup_rad = t->windup_rad,
+		.wob_n = t->wob_n,
+		.tob_nm = t->tob_nm,
+		.depth_m = t->depth_m,
+		.carriage_m = t->carriage_m,
+		.omega1_cmd_rad_s = e->in.omega1_cmd_rad_s,
+		.stop_contacts = t->stop_contacts,
+		.stop_contact = t->stop_contact,
+		.limits = emu_gpio_limits(&e->gpio),
+		.carriage_steps = e->gpio.steps,
+		.step_edges = e->gpio.edges,
+		.steps_disabled = e->gpio.disabled_edges,
+		.gpio_lost = e->gpio.lost,
+		.gpio_out = e->gpio.out_levels,
+		.xbee_counter = e->xbee.counter - 1,
+		.xbee_samples = x->samples,
+		.xbee_frames = x->frames,
+		.xbee_garbage_bursts = x->garbage_bursts,
+		.xbee_garbage_bytes = x->garbage_bytes,
+		.xbee_bad_checksums = x->bad_checksums,
+		.xbee_truncated = x->truncated,
+		.xbee_dropped = x->dropped,
+		.xbee_overflows = x->overflows,
+		.xbee_flushes = e->flushes,
+		.xbee_write_errors = e->write_errors,
+		.overruns = e->last_overruns,
+	};
+	bus_writer_publish(e->truth_w, &r, now_ns);
+}
+
+static void cycle(void *arg, const struct rt_tick *tick)
+{
+	struct emu_rt *e = arg;
+	int64_t now = tick->wake_ns;
+	uint64_t missed = tick->overruns - e->last_overruns;
+	e->last_overruns = tick->overruns;
+	uint64_t steps = 1 + (missed < EMU_CATCH_UP - 1 ? missed : EMU_CATCH_UP - 1);
+	e->catch_up_steps += steps - 1;
+	emu_gpio_edges(&e->gpio);
+	e->in.carriage_steps = e->gpio.steps;
+	e->in.omega1_cmd_rad_s = emu_direct_cmd(&e->direct, now);
+	for (uint64_t i = 0; i < steps; i++) {
+		plant_step(&e->plant, &e->in, &e->out);
+		emu_direct_publish(&e->direct, &e->out, now);
+		if (e->out.gyro_fresh)
+			emu_xbee_sample(&e->xbee, e->out.gyro.omega2_rad_s, e->out.gyro.domega2_rad_s2);
+	}
+	line(e, now);
+	emu_gpio_switches(&e->gpio, e->out.truth.carriage_m, now);
+	publish_truth(e, now);
+}
+
+struct emu_main {
+	const struct offline_config *c;
+	struct emu_rt *rt;
+	struct rt_proc proc;
+	struct rt_thread *th;
+	struct rt_notify notify;
+	int sigfd;
+	gid_t gid;
+	bool gpio_attached, cmd_attached;
+};
+
+static int setup(struct emu_main *m)
+{
+	const struct offline_config *c = m->c;
+	const char *inst = c->rtl.bus.instance;
+	char err[EMU_ERR_MAX > CFG_ERR_MAX ? EMU_ERR_MAX : CFG_ERR_MAX];
+	m->gid = (gid_t)-1;
+	if (c->rtl.bus.group[0] && rtl_group_lookup(c->rtl.bus.group, &m->gid) < 0) {
+		fprintf(stderr, "rigsim: bus.group: no group \"%s\" (create it, or leave the key empty)\n",
+			c->rtl.bus.group);
+		return 1;
+	}
+	if (c->emu.refuse_degraded && rt_probe_fifo(c->emu.priority, err) < 0) {
+		fprintf(stderr, "rigsim: refusing to run degraded (emulator.refuse_degraded): %s\n", err);
+		return 2;
+	}
+	rt_proc_setup(&m->proc, HEAP_RESERVE);
+	if (!m->proc.mem_locked)
+		fprintf(stderr, "rigsim: WARNING: %s\n", m->proc.mem_why);
+	m->rt = aligned_alloc(64, (sizeof *m->rt + 63) & ~(size_t)63);
+	if (!m->rt) {
+		fprintf(stderr, "rigsim: out of memory\n");
+		return 1;
+	}
+	memset(m->rt, 0, sizeof *m->rt); /* every page faulted in now */
+	struct emu_rt *e = m->rt;
+	e->pty.master = e->pty.slave = -1;
+	char perr[PLANT_ERR_MAX];
+	if (plant_init(&e->plant, &c->plant, perr) < 0) {
+		fprintf(stderr, "rigsim: %s\n", perr);
+		return 1;
+	}
+	e->period_ns = llround(c->plant.sim.step_s * 1e9);
+	emu_xbee_init(&e->xbee, &c->emu);
+	struct bus_writer_opts o = { .capacity = (uint32_t)c->emu.truth_capacity, .gid = m->gid };
+	e->truth_w = bus_writer_open(inst, CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), &o);
+	if (!e->truth_w) {
+		fprintf(stderr, "rigsim: %s (is another rigsim running on bus instance \"%s\"?)\n",
+			bus_errmsg(), inst);
+		return 1;
+	}
+	if (emu_gpio_open(&e->gpio, inst, m->gid, &c->emu, c->stepperd.enable_active_low,
+			  c->stepperd.dir_feed_high, err) < 0 ||
+	    emu_direct_open(&e->direct, inst, m->gid, &c->emu, err) < 0 ||
+	    emu_pty_open(&e->pty, c->emu.xbee_link, err) < 0) {
+		fprintf(stderr, "rigsim: %s\n", err);
+		return 1;
+	}
+	return 0;
+}
+
+static int start(struct emu_main *m)
+{
+	const struct offline_config *c = m->c;
+	char err[RT_ERR_MAX];
+	struct rt_thread_opts o = {
+		.name = "rigsim-model",
+		.period_ns = m->rt->period_ns,
+		.priority = c->emu.priority,
+		.cpu = c->emu.cpu,
+		.refuse_degraded = c->emu.refuse_degraded,
+		.stack_bytes = (size_t)c->emu.stack_kib * 1024,
+		.cycle = cycle,
+		.arg = m->rt,
+	};
+	m->th = rt_thread_start(&o, err);
+	if (!m->th) {
+		fprintf(stderr, "rigsim: %s\n", err);
+		return c->emu.refuse_degraded ? 2 : 1;
+	}
+	const char *why;
+	if (rt_thread_degraded(m->th, &why))
+		fprintf(stderr,
+			"rigsim: WARNING: the model runs DEGRADED (SCHED_OTHER): %s. Set "
+			"emulator.refuse_degraded = true to refuse instead.\n",
+			why);
+	char status[512];
+	snprintf(status, sizeof status,
+		 "emulated rig running: model step %g s, %s; XBee line %s -> %s (API mode %d, frame "
+		 "0x%02x, %d baud); bus instance %s",
+		 c->plant.sim.step_s, rt_thread_degraded(m->th, NULL) ? "DEGRADED" : "SCHED_FIFO",
+		 c->emu.xbee_link, m->rt->pty.slave_path, c->emu.xbee_api_mode,
+		 emu_frame_types[c->emu.xbee_frame_type], c->emu.xbee_baud, c->rtl.bus.instance);
+	rt_notify_ready(&m->notify, status);
+	fprintf(stderr, "rigsim: %s\n", status);
+	return 0;
+}
+
+static void attach(struct emu_main *m)
+{
+	const char *inst = m->c->rtl.bus.instance;
+	char err[256];
+	if (!m->gpio_attached) {
+		m->gpio_attached = emu_gpio_attach(&m->rt->gpio, inst, err);
+		if (m->gpio_attached)
+			fprintf(stderr, "rigsim: stepperd's GPIO lines attached\n");
+		else if (err[0]) {
+			fprintf(stderr, "rigsim: %s\n", err);
+			m->gpio_attached = true; /* said once; the carriage stays put */
+		}
+	}
+	if (!m->cmd_attached && (m->cmd_attached = emu_direct_attach(&m->rt->direct, inst)) &&
+	    m->rt->direct.servo_w)
+		fprintf(stderr, "rigsim: the top drive follows rtloop's cmd channel\n");
+}
+
+static int main_loop(struct emu_main *m)
+{
+	int64_t t0 = rt_now_ns();
+	int64_t duration_ns = llround(m->c->emu.duration_s * 1e9);
+	for (;;) {
+		struct pollfd pfd = { .fd = m->sigfd, .events = POLLIN };
+		if (poll(&pfd, 1, MAIN_TICK_MS) < 0 && errno != EINTR) {
+			fprintf(stderr, "rigsim: poll: %s\n", strerror(errno));
+			return 1;
+		}
+		if ((pfd.revents & POLLIN) && rt_sig_read(m->sigfd) > 0) {
+			fprintf(stderr, "rigsim: stop requested\n");
+			return 0;
+		}
+		int64_t now = rt_now_ns();
+		if (duration_ns > 0 && now - t0 >= duration_ns)
+			return 0;
+		attach(m);
+		struct rt_status st;
+		if (rt_thread_status(m->th, &st))
+			rt_notify_tick(&m->notify, now, st.cycles);
+	}
+}
+
+static void report(const struct emu_main *m)
+{
+	const struct emu_rt *e = m->rt;
+	const struct emu_xbee_counts *x = &e->xbee.n;
+	fprintf(stderr,
+		"rigsim: model time %.3f s; XBee: %llu samples, %llu frames good, %llu garbage "
+		"bursts (%llu bytes), %llu bad checksums, %llu truncated, %llu dropped, %llu not "
+		"queued, %llu line flushes, %llu write errors%s%s; lead screw: %lld steps net, "
+		"%llu edges, %llu while disabled, %llu edge records lost; %llu wake-ups missed "
+		"(caught up)\n",
+		plant_time_s(&e->plant), (unsigned long long)x->samples,
+		(unsigned long long)x->frames, (unsigned long long)x->garbage_bursts,
+		(unsigned long long)x->garbage_bytes, (unsigned long long)x->bad_checksums,
+		(unsigned long long)x->truncated, (unsigned long long)x->dropped,
+		(unsigned long long)x->overflows, (unsigned long long)e->flushes,
+		(unsigned long long)e->write_errors, e->write_errors ? ", last: " : "",
+		e->write_errors ? strerror(e->last_write_errno) : "", (long long)e->gpio.steps,
+		(unsigned long long)e->gpio.edges, (unsigned long long)e->gpio.disabled_edges,
+		(unsigned long long)e->gpio.lost, (unsigned long long)e->last_overruns);
+}
+
+static void teardown(struct emu_main *m)
+{
+	if (m->th)
+		rt_thread_join(m->th);
+	if (m->rt) {
+		if (m->th)
+			report(m);
+		emu_pty_close(&m->rt->pty);
+		emu_gpio_close(&m->rt->gpio);
+		emu_direct_close(&m->rt->direct);
+		bus_writer_close(m->rt->truth_w);
+		free(m->rt);
+	}
+	rt_proc_release(&m->proc);
+	if (m->sigfd >= 0)
+		close(m->sigfd);
+}
+
+int emu_run(const struct offline_config *c)
+{
+	static struct emu_main m; /* zeroed: teardown() copes with any prefix done */
+	m.c = c;
+	rt_notify_init(&m.notify, "rigsim");
+	m.notify.what = "model thread";
+	m.sigfd = rt_sig_open("rigsim");
+	int rc = m.sigfd < 0 ? 1 : setup(&m);
+	if (rc == 0)
+		rc = start(&m);
+	if (rc == 0) {
+		rc = main_loop(&m);
+		rt_notify_stopping(&m.notify, "stopping");
+		rt_thread_stop(m.th);
+	}
+	teardown(&m);
+	return rc;
+}

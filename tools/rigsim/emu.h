@@ -1,0 +1,42 @@
+/*
+ * emu.h - rigsim's real-time mode, the emulated rig (`rigsim -c FILE`): the
+ * plant model stepped by its own periodic thread at plant.step_s, playing
+ * every device at its wire protocol so the drivers run their production
+ * code paths:
+ *   - the down-hole sensor: XBee API frames on a pty (emu_xbee.h, emu_pty.h)
+ *     for xbeed;
+ *   - the lead screw: the virtual GPIO chip (emu_gpio.h): STEP/DIR/ENABLE
+ *     edges from stepperd counted into the carriage, limit switches driven
+ *     from the carriage position;
+ *   - the top drive and the load cell, for now directly on the bus
+ *     (emu_direct.h);
+ * and publishing the model's ground truth on the `truth` channel, one
+ * record per model step.
+ *
+ * One model period, on the real-time thread:
+ *   1. the STEP edges since the last period move the carriage
+ *   2. the top drive's command (cmd, through the direct top drive)
+ *   3. the plant steps (one step per period; after missed wake-ups, as many
+ *      as were missed, up to EMU_CATCH_UP, so model time keeps to wall time)
+ *   4. the direct devices publish their fresh samples; a fresh gyro sample
+ *      becomes a frame queued on the sensor's line
+ *   5. the line carries the bytes its baud rate allows (non-blocking write)
+ *   6. the limit switches follow the carriage; the truth record
+ * Invariants: the period allocates nothing and makes no system call but the
+ * pty's non-blocking write(2) (the emulated device's wire) and the runtime's
+ * clock calls. Everything that can block (attaching readers to channels
+ * that other processes create, signals, sd_notify) is the main thread's.
+ *
+ * Exit status: 0 after SIGTERM/SIGINT or emulator.duration_s, 1 when the
+ * emulated rig cannot be set up, 2 refused degraded.
+ */
+#ifndef RTRIG_RIGSIM_EMU_H
+#define RTRIG_RIGSIM_EMU_H
+
+#include "tools/rigsim/offline.h"
+
+#define EMU_CATCH_UP 10 /* model steps one period may take after missed wake-ups */
+
+int emu_run(const struct offline_config *c);
+
+#endif
