@@ -1,0 +1,6 @@
+# tests/xbeed/xbeed_tests.mk - xbeed's tests: its pure part (xbeed_link) on
+# frames built here and Digi's vectors, and the daemon itself as a child
+# process on a pty (run from the top of the tree: config/sim.ini).
+
+$(eval $(call test_prog,test_xbeed_link,tests/xbeed/test_xbeed_link.c,$(LIBXBEEDLINK) $(LIBXBEE),-lm))
+TESTS += test_xbeed_link
