@@ -1,0 +1,8 @@
+# tests/stepperd/stepperd_tests.mk - stepperd's tests: the tick with a fake
+# port (and its heap calls counted), the daemon against build/bin/stepperd
+# with the test playing rigsim's virtual chip and rtloop's cmd channel, and
+# the libgpiod path (skipped with its reason where no GPIO chip exists).
+# They run from the top of the tree (config/sim.ini).
+
+$(eval $(call test_prog,test_stepperd_pulse,tests/stepperd/test_stepperd_pulse.c tests/alloc_count.c,$(STEPPERD_LIBS),$(STEPPERD_LDLIBS) $(ALLOC_WRAP)))
+TESTS += test_stepperd_pulse
