@@ -2,11 +2,13 @@
  * emu_gpio.c - the emulator's side of the virtual GPIO chip (see
  * emu_gpio.h).
  *
- * Attachment rule: gpio-out segments outlive their writer, so an old one
- * may hold a previous run's edges. The reader is attached only while a
- * writer holds the channel; from the oldest record when that writer started
- * after rigsim (everything in the ring is this run's, including the edges
- * stepperd made before we looked), from the head otherwise.
+ * Attachment rule: gpio-out segments outlive their writer, and a restarted
+ * writer continues the same ring, so it may hold a previous run's edges.
+ * The reader is attached only while a writer holds the channel. When that
+ * writer started after rigsim, the reader starts from the oldest record and
+ * skips those of earlier epochs (earlier writers): the edges stepperd made
+ * before we looked are counted, a previous run's are not. When it started
+ * before rigsim, the reader starts from the head (its past is not ours).
  */
 #include <errno.h>
 #include <stdio.h>
@@ -61,6 +63,7 @@ bool emu_gpio_attach(struct emu_gpio *e, const char *instance, char err[256])
 		bus_reader_close(r); /* a previous run's segment: wait for stepperd */
 		return false;
 	}
+	e->first_epoch = bus_reader_epoch(r);
 	if (bus_reader_writer_start_ns(r) >= e->started_ns) {
 		bus_reader_close(r);
 		r = bus_reader_open(instance, CH_GPIO_OUT, CH_TYPE_GPIO_OUT,
@@ -85,6 +88,8 @@ void emu_gpio_edges(struct emu_gpio *e)
 	struct ch_gpio_out_rec rec;
 	uint64_t lost;
 	while (bus_reader_next(r, &rec, &lost) == 1) {
+		if (rec.h.epoch < e->first_epoch)
+			continue; /* a previous writer's record */
 		e->lost += lost;
 		bool rising = (rec.changed & GPIO_OUT_STEP) && (rec.levels & GPIO_OUT_STEP);
 		e->out_levels = rec.levels;

@@ -45,6 +45,7 @@ struct emu_gpio {
 	int64_t bounce_until_ns[2];
 	bool published;
 	int64_t started_ns;                /* when gpio-in was created */
+	uint32_t first_epoch;              /* the writer's epoch at attach */
 };
 
 /* Creates gpio-in. 0, or -1 with err. */

@@ -102,6 +102,8 @@ void emu_xbee_sample(struct emu_xbee *x, double omega2_rad_s, double domega2_rad
 		fault = TRUNCATE;
 	else if (u <= c4)
 		fault = DROP;
+	if (fault == GARBAGE && x->after_truncate)
+		fault = NONE; /* the truncated frame before must end at our delimiter */
 	switch (fault) {
 	case GARBAGE:
 		njunk = 1 + (size_t)(prng_next(&x->g) % (uint64_t)x->garbage_max);
@@ -135,6 +137,7 @@ void emu_xbee_sample(struct emu_xbee *x, double omega2_rad_s, double domega2_rad
 	}
 	put(x, junk, njunk);
 	put(x, wire, n);
+	x->after_truncate = fault == TRUNCATE;
 	switch (fault) {
 	case GARBAGE:
 		x->n.garbage_bursts++;

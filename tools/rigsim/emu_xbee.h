@@ -14,10 +14,17 @@
  *             tests; here every injected fault must land in one counter);
  *   checksum  the checksum replaced by a wrong one that needs no escape;
  *   truncate  the frame cut after 1..len-1 of its wire bytes (never after an
- *             escape byte), so the next frame's delimiter ends it;
+ *             escape byte), so the next frame's delimiter ends it (the
+ *             frame after a truncated one gets no garbage burst);
  *   drop      not sent at all (a radio dropout): a gap in the counter.
  * A corrupted, truncated or dropped frame's sample never reaches the
- * receiver, so its samples_missed counts all three.
+ * receiver, so its samples_missed counts all three. In API mode 2 every
+ * fault lands in exactly one parser counter (garbage: bytes_discarded,
+ * checksum: checksum_errors, truncate: aborted_frames). In mode 1 a
+ * delimiter cannot be told from data, so the parser rescans a rejected
+ * frame's bytes for a frame start and may count a data byte 0x7E inside it
+ * as a further checksum or length error; truncation then shows as a
+ * checksum or length error too. In both modes no good frame is lost.
  *
  * Invariants: no allocation, no I/O, bounded time per call (RT-safe); the
  * sample counter advances by one per sample whatever happens to its frame;
@@ -26,6 +33,7 @@
 #ifndef RTRIG_RIGSIM_EMU_XBEE_H
 #define RTRIG_RIGSIM_EMU_XBEE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -54,6 +62,7 @@ struct emu_xbee {
 	double bytes_per_ns;
 	double credit;                /* bytes the line may carry now */
 	uint32_t counter;             /* next sample's counter */
+	bool after_truncate;          /* the last frame queued was cut short */
 	uint8_t q[EMU_XBEE_QUEUE];
 	size_t qhead, qlen;           /* ring: bytes [qhead, qhead + qlen) */
 	struct emu_xbee_counts n;
