@@ -1,0 +1,196 @@
+/*
+ * rig_harness.c - children, logs and channels of the multi-process rig
+ * tests (see rig_harness.h).
+ */
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <setjmp.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "tests/rig/rig_harness.h"
+#include "tests/testutil.h"
+
+const char *rig_inst;
+char rig_dir[128];
+
+#define MAX_CHILDREN 16
+static pid_t children[MAX_CHILDREN];
+static pid_t owner;
+
+static void kill_children(void)
+{
+	if (getpid() != owner)
+		return;
+	for (int i = 0; i < MAX_CHILDREN; i++)
+		if (children[i] > 0) {
+			kill(children[i], SIGKILL);
+			waitpid(children[i], NULL, 0);
+		}
+	DIR *d = opendir(rig_dir);
+	if (!d)
+		return;
+	struct dirent *e;
+	while ((e = readdir(d)))
+		if (e->d_name[0] != '.') {
+			char path[512];
+			snprintf(path, sizeof path, "%s/%s", rig_dir, e->d_name);
+			unlink(path);
+		}
+	closedir(d);
+	rmdir(rig_dir);
+}
+
+void rig_setup(const char *tag)
+{
+	rig_inst = tu_instance(tag);
+	snprintf(rig_dir, sizeof rig_dir, "/tmp/rtrig-%s", rig_inst);
+	if (mkdir(rig_dir, 0755) < 0 && errno != EEXIST)
+		fail_msg("mkdir %s: %s", rig_dir, strerror(errno));
+	if (!owner) {
+		owner = getpid();
+		atexit(kill_children);
+	}
+}
+
+void rig_start(struct rig_proc *p, const char *name, const char *bin, const char *const *extra)
+{
+	memset(p, 0, sizeof *p);
+	p->status = -1;
+	snprintf(p->name, sizeof p->name, "%s", name);
+	snprintf(p->log, sizeof p->log, "%s/%s.log", rig_dir, name);
+	char inst_set[96];
+	snprintf(inst_set, sizeof inst_set, "bus.instance=%s", rig_inst);
+	const char *argv[RIG_MAX_ARGS + 8];
+	size_t n = 0;
+	argv[n++] = bin;
+	argv[n++] = "-c";
+	argv[n++] = "config/sim.ini";
+	argv[n++] = "--set";
+	argv[n++] = inst_set;
+	for (size_t i = 0; extra && extra[i] && n < RIG_MAX_ARGS; i++)
+		argv[n++] = extra[i];
+	argv[n] = NULL;
+	int fd = open(p->log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+	if (fd < 0)
+		fail_msg("%s: %s", p->log, strerror(errno));
+	pid_t pid = fork();
+	if (pid < 0)
+		fail_msg("fork: %s", strerror(errno));
+	if (pid == 0) {
+		dup2(fd, 1);
+		dup2(fd, 2);
+		char *args[RIG_MAX_ARGS + 8];
+		for (size_t i = 0; i <= n; i++)
+			memcpy(&args[i], &argv[i], sizeof args[i]); /* execv takes char *const[] */
+		execv(bin, args);
+		fprintf(stderr, "exec %s: %s\n", bin, strerror(errno));
+		_exit(127);
+	}
+	close(fd);
+	p->pid = pid;
+	for (int i = 0; i < MAX_CHILDREN; i++)
+		if (children[i] <= 0) {
+			children[i] = pid;
+			break;
+		}
+}
+
+static void forget(pid_t pid)
+{
+	for (int i = 0; i < MAX_CHILDREN; i++)
+		if (children[i] == pid)
+			children[i] = 0;
+}
+
+static int decode(int st)
+{
+	if (WIFEXITED(st))
+		return WEXITSTATUS(st);
+	return 128 + WTERMSIG(st);
+}
+
+bool rig_alive(struct rig_proc *p)
+{
+	if (p->pid <= 0)
+		return false;
+	int st;
+	if (waitpid(p->pid, &st, WNOHANG) == p->pid) {
+		p->status = st;
+		forget(p->pid);
+		p->pid = 0;
+		return false;
+	}
+	return true;
+}
+
+int rig_wait(struct rig_proc *p, int timeout_ms)
+{
+	for (int t = 0; t <= timeout_ms; t += 5) {
+		if (!rig_alive(p))
+			return p->status < 0 ? -1 : decode(p->status);
+		tu_sleep_ms(5);
+	}
+	return -1;
+}
+
+int rig_stop(struct rig_proc *p, int timeout_ms)
+{
+	if (p->pid > 0)
+		kill(p->pid, SIGTERM);
+	int rc = rig_wait(p, timeout_ms);
+	if (rc >= 0)
+		return rc;
+	print_message("%s did not stop within %d ms of SIGTERM: killed\n", p->name, timeout_ms);
+	kill(p->pid, SIGKILL);
+	return rig_wait(p, 5000);
+}
+
+char *rig_log(const struct rig_proc *p)
+{
+	FILE *f = fopen(p->log, "r");
+	char *buf = calloc(1, 1 << 20);
+	assert_non_null(buf);
+	if (f) {
+		size_t n = fread(buf, 1, (1 << 20) - 1, f);
+		buf[n] = 0;
+		fclose(f);
+	}
+	return buf;
+}
+
+struct bus_reader *rig_attach(const char *channel, uint32_t type, uint32_t size,
+			      enum bus_reader_start start, int timeout_ms)
+{
+	tu_cleanup_channel(rig_inst, channel);
+	for (int t = 0; t <= timeout_ms; t += 10) {
+		struct bus_reader *r = bus_reader_open(rig_inst, channel, type, size, start);
+		if (r)
+			return r;
+		if (errno != ENOENT && errno != EAGAIN)
+			fail_msg("%s: %s", channel, bus_errmsg());
+		tu_sleep_ms(10);
+	}
+	fail_msg("channel %s of instance %s did not appear within %d ms (logs in %s)", channel,
+		 rig_inst, timeout_ms, rig_dir);
+	return NULL;
+}
+
+void rig_dump(struct rig_proc *procs, int n)
+{
+	for (int i = 0; i < n; i++) {
+		char *s = rig_log(&procs[i]);
+		print_message("---- %s (%s)\n%s", procs[i].name, procs[i].log, s);
+		free(s);
+	}
+}

@@ -1,0 +1,13 @@
+# tests/rig/rig_tests.mk - the emulated rig as processes: rigsim in real
+# time alone, then with the drivers (xbeed, stepperd) and rtloop, compared
+# with rigsim's ground truth. They run from the top of the tree
+# (config/sim.ini) and use the programs in build/bin.
+
+RIG_HARNESS := tests/rig/rig_harness.c
+RIG_TEST_LIBS := $(EMU_LIBS)
+RIG_TEST_LDLIBS := $(EMU_LDLIBS)
+
+$(eval $(call test_prog,test_rig_emu,tests/rig/test_rig_emu.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_emu
+$(TESTBIN)/test_rig_emu: | $(RIGSIM)
+$(OBJ)/tests/rig/test_rig_emu.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"'
