@@ -6,3 +6,10 @@
 
 $(eval $(call test_prog,test_stepperd_pulse,tests/stepperd/test_stepperd_pulse.c tests/alloc_count.c,$(STEPPERD_LIBS),$(STEPPERD_LDLIBS) $(ALLOC_WRAP)))
 TESTS += test_stepperd_pulse
+
+# The daemon as a process; the rig plays rigsim's chip and rtloop's cmd.
+SD_RIG := tests/stepperd/sd_rig.c
+$(eval $(call test_prog,test_stepperd_daemon,tests/stepperd/test_stepperd_daemon.c $(SD_RIG),$(LIBBUS),-lm))
+$(TESTBIN)/test_stepperd_daemon: | $(STEPPERD)
+$(OBJ)/tests/stepperd/sd_rig.o: CPPFLAGS += -DSTEPPERD_BIN='"$(STEPPERD)"'
+TESTS += test_stepperd_daemon
