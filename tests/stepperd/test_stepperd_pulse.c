@@ -14,9 +14,15 @@
  *    stops everything;
  *  - one record per publish_s on the planned-time grid, also across an
  *    overrun, with the overruns in step_overruns;
- *  - the tick allocates nothing (every heap call counted, ALLOC_WRAP).
+ *  - the tick allocates nothing (every heap call counted, ALLOC_WRAP) and
+ *    makes no system call (seccomp strict mode kills it if it does).
  */
+#include <linux/seccomp.h>
 #include <math.h>
+#include <sys/prctl.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -439,6 +445,32 @@ static void test_tick_allocates_nothing(void **state)
 	rig_close(&r);
 }
 
+static void test_tick_makes_no_system_call(void **state)
+{
+	(void)state;
+	struct stepperd_pulse_cfg c = cfg_default();
+	struct rig r;
+	rig_open(&r, "psys", &c);
+	stepperd_pulse_offer_cmd(&r.s, r.cmd_r);
+	pid_t pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		if (prctl(PR_SET_SECCOMP, SECCOMP_MODE_STRICT) != 0)
+			syscall(SYS_exit, 3);
+		for (int i = 0; i < 20000; i++) {
+			cmd_publish(&r, (i / 4000) % 2 ? -V_MAX : V_MAX);
+			r.f.inputs = (i / 3000) % 4 == 3 ? GPIO_IN_LIMIT_UPPER : 0;
+			tick(&r);
+		}
+		syscall(SYS_exit, r.f.rises > 1000 ? 0 : 4);
+	}
+	int st = tu_wait_child(pid, 10000);
+	if (WIFSIGNALED(st))
+		fail_msg("killed by signal %d: the tick made a system call", WTERMSIG(st));
+	assert_int_equal(WEXITSTATUS(st), 0);
+	rig_close(&r);
+}
+
 int main(void)
 {
 	tu_filter_from_env();
@@ -449,6 +481,7 @@ int main(void)
 		cmocka_unit_test(test_limit_halts_refuses_toward_allows_away),
 		cmocka_unit_test(test_publish_period_on_the_planned_grid),
 		cmocka_unit_test(test_tick_allocates_nothing),
+		cmocka_unit_test(test_tick_makes_no_system_call),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
