@@ -18,6 +18,7 @@
 #include "drivers/xbee/xbee_rx.h"
 #include "drivers/xbee/xbeed_link.h"
 #include "tests/testutil.h"
+#include "tests/xbeed/xbeed_testlib.h"
 
 #define MAX_RECS 512
 #define RX_NS 1234567890LL
@@ -35,97 +36,9 @@ static void collect(void *arg, const struct ch_xbee_rec *rec)
 	g->r[g->n++] = *rec;
 }
 
-struct stream {
-	uint8_t b[16384];
-	size_t n;
-};
-
-static void put(struct stream *s, const void *b, size_t n)
-{
-	assert_true(s->n + n <= sizeof s->b);
-	memcpy(s->b + s->n, b, n);
-	s->n += n;
-}
-
-/* The RF-data header of each receive type, from Digi's frame layouts. */
-static size_t rx_header(uint8_t api_id, uint8_t rssi_neg, uint8_t *h)
-{
-	static const uint8_t src64[8] = { 0x00, 0x13, 0xA2, 0x00, 0x40, 0x52, 0x2B, 0xAA };
-	switch (api_id) {
-	case XB_RX_ZIGBEE: /* src64 src16 options */
-		memcpy(h, src64, 8);
-		h[8] = 0x7D, h[9] = 0x84, h[10] = 0x01;
-		return 11;
-	case XB_RX_EXPLICIT: /* src64 src16 srcep dstep cluster profile options */
-		memcpy(h, src64, 8);
-		memcpy(h + 8, (const uint8_t[]){ 0x7D, 0x84, 0xE8, 0xE8, 0x00, 0x11, 0xC1, 0x05, 0x01 },
-		       9);
-		return 17;
-	case XB_RX_64: /* src64 rssi options */
-		memcpy(h, src64, 8);
-		h[8] = rssi_neg, h[9] = 0x00;
-		return 10;
-	case XB_RX_16: /* src16 rssi options */
-		h[0] = 0x52, h[1] = 0x34, h[2] = rssi_neg, h[3] = 0x00;
-		return 4;
-	}
-	fail();
-	return 0;
-}
-
-/* Appends one receive frame of type api_id carrying rf (n bytes). */
-static void put_rx(struct stream *s, int mode, uint8_t api_id, const uint8_t *rf, size_t n)
-{
-	uint8_t data[XB_MAX_DATA], wire[XB_MAX_WIRE];
-	size_t h = rx_header(api_id, 0x28, data); /* RSSI -40 dBm */
-	memcpy(data + h, rf, n);
-	size_t w = xb_frame_encode(mode, api_id, data, h + n, wire, sizeof wire);
-	assert_true(w > 0);
-	put(s, wire, w);
-}
-
-static struct dh_sample sample(uint32_t counter)
-{
-	return (struct dh_sample){
-		.status = DH_STATUS_GYRO_OK,
-		.counter = counter,
-		.omega2_rad_s = 10.0 + 0.37 * (counter % 100),
-		.domega2_rad_s2 = -50.0 + 3.3 * (counter % 7),
-		.battery_v = 3.7,
-	};
-}
-
-static void put_sample(struct stream *s, int mode, uint8_t api_id, uint32_t counter)
-{
-	struct dh_sample d = sample(counter);
-	uint8_t p[DH_PAYLOAD_BYTES];
-	dh_encode(&d, p);
-	put_rx(s, mode, api_id, p, sizeof p);
-}
-
-/* Bytes of a frame after unescaping (mode 2): the parser counts a rejected
- * frame's bytes as unescaped, without the 0x7D escape prefixes. */
-static size_t unescaped_len(const uint8_t *b, size_t n)
-{
-	size_t k = n;
-	for (size_t i = 0; i < n; i++)
-		k -= b[i] == XB_ESC;
-	return k;
-}
-
-/* Flips bits of the last byte (a checksum) without making it a delimiter or
- * an escape. */
-static void corrupt_last(struct stream *s)
-{
-	uint8_t b = s->b[s->n - 1] ^ 0x01;
-	if (b == XB_DELIM || b == XB_ESC)
-		b ^= 0x03;
-	s->b[s->n - 1] = b;
-}
-
 /* Feeds the stream whole, byte by byte and in random chunks into three
  * links; asserts identical records and final state; returns the first. */
-static void feed3(int mode, const struct stream *s, struct got *g, struct xbeed_link *out)
+static void feed3(int mode, const struct xbt_stream *s, struct got *g, struct xbeed_link *out)
 {
 	static struct got g2, g3;
 	static struct xbeed_link l2, l3;
@@ -181,20 +94,8 @@ static void assert_only(const struct ch_xbee_rec *r, uint64_t ok, uint64_t csum,
 
 static void assert_sample(const struct ch_xbee_rec *r, uint32_t counter, uint8_t api_id)
 {
-	struct dh_sample d = sample(counter);
-	assert_int_equal(r->sample_counter, counter);
-	assert_true(fabs(r->omega2_rad_s - d.omega2_rad_s) <= DH_OMEGA2_LSB / 2 + 1e-12);
-	assert_true(fabs(r->domega2_rad_s2 - d.domega2_rad_s2) <= DH_DOMEGA2_LSB / 2 + 1e-12);
-	assert_true(fabs(r->battery_v - d.battery_v) <= 0.0005 + 1e-12);
-	assert_int_equal(r->sensor_status, DH_STATUS_GYRO_OK);
-	assert_int_equal(r->payload_version, DH_VERSION);
-	assert_int_equal(r->frame_type, api_id);
-	assert_int_equal(r->link_state, CH_XBEE_LINK_UP);
+	xbt_assert_sample(r, counter, api_id);
 	assert_int_equal(r->h.t_ns, RX_NS);
-	if (api_id == XB_RX_64 || api_id == XB_RX_16)
-		assert_int_equal(r->rssi_dbm, -40);
-	else
-		assert_int_equal(r->rssi_dbm, CH_RSSI_NONE);
 }
 
 static void test_digi_vectors(void **state)
@@ -206,8 +107,8 @@ static void test_digi_vectors(void **state)
 	const uint8_t hello[] = { 0x7E, 0x00, 0x0A, 0x01, 0x01, 0x50, 0x01, 0x00,
 				  0x48, 0x65, 0x6C, 0x6C, 0x6F, 0xB8 };
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
-		put(&s, hello, sizeof hello);
+		struct xbt_stream s = { .n = 0 };
+		xbt_put(&s, hello, sizeof hello);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 0);
 		assert_only(&l.rec, 1, 0, 0, 1, 0, 0, 0, 0);
@@ -218,13 +119,13 @@ static void test_digi_vectors(void **state)
 	 * 12-byte payload. In mode 2 its 0x7D is escaped. */
 	const uint8_t rxdata[] = { 0x7E, 0x00, 0x12, 0x90, 0x00, 0x13, 0xA2, 0x00, 0x40, 0x52, 0x2B,
 				   0xAA, 0x7D, 0x84, 0x01, 0x52, 0x78, 0x44, 0x61, 0x74, 0x61, 0x0D };
-	struct stream s = { .n = 0 };
-	put(&s, rxdata, sizeof rxdata);
+	struct xbt_stream s = { .n = 0 };
+	xbt_put(&s, rxdata, sizeof rxdata);
 	feed3(1, &s, &g, &l);
 	assert_int_equal(g.n, 0);
 	assert_only(&l.rec, 1, 0, 0, 0, 1, 0, 0, 0);
 	s.n = 0;
-	put_rx(&s, 2, XB_RX_ZIGBEE, (const uint8_t *)"RxData", 6);
+	xbt_put_rx(&s, 2, XB_RX_ZIGBEE, (const uint8_t *)"RxData", 6);
 	/* the same frame with its 0x13 and 0x7D escaped */
 	static const uint8_t rxdata2[] = { 0x7E, 0x00, 0x12, 0x90, 0x00, 0x7D, 0x33, 0xA2,
 					   0x00, 0x40, 0x52, 0x2B, 0xAA, 0x7D, 0x5D, 0x84,
@@ -236,7 +137,7 @@ static void test_digi_vectors(void **state)
 	/* Digi: 7E 00 02 23 7D 31 CB (mode 2), frame type 0x23: unknown */
 	const uint8_t esc[] = { 0x7E, 0x00, 0x02, 0x23, 0x7D, 0x31, 0xCB };
 	s.n = 0;
-	put(&s, esc, sizeof esc);
+	xbt_put(&s, esc, sizeof esc);
 	feed3(2, &s, &g, &l);
 	assert_only(&l.rec, 1, 0, 0, 1, 0, 0, 0, 0);
 }
@@ -248,11 +149,11 @@ static void test_four_frame_types(void **state)
 	static struct xbeed_link l;
 	const uint8_t types[] = { XB_RX_ZIGBEE, XB_RX_EXPLICIT, XB_RX_64, XB_RX_16 };
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
+		struct xbt_stream s = { .n = 0 };
 		/* counters whose bytes need escaping in mode 2 */
 		const uint32_t c0 = 0x137E7D10;
 		for (int i = 0; i < 4; i++)
-			put_sample(&s, mode, types[i], c0 + (uint32_t)i);
+			xbt_put_sample(&s, mode, types[i], c0 + (uint32_t)i);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 4);
 		for (int i = 0; i < 4; i++) {
@@ -267,8 +168,8 @@ static void test_four_frame_types(void **state)
 			       .battery_v = 4.2, .status = DH_STATUS_LOW_BATTERY };
 	uint8_t p[DH_PAYLOAD_BYTES];
 	dh_encode(&d, p);
-	struct stream s = { .n = 0 };
-	put_rx(&s, 2, XB_RX_16, p, sizeof p);
+	struct xbt_stream s = { .n = 0 };
+	xbt_put_rx(&s, 2, XB_RX_16, p, sizeof p);
 	feed3(2, &s, &g, &l);
 	assert_int_equal(g.n, 1);
 	assert_true(fabs(g.r[0].omega2_rad_s + 327.68) <= DH_OMEGA2_LSB / 2);
@@ -283,12 +184,12 @@ static void test_garbage_is_bytes_discarded(void **state)
 	static struct xbeed_link l;
 	const uint8_t garbage[] = { 0x00, 0x55, 0xAA, 0x13, 0x11, 0xFF, 0x7F, 0x01 }; /* no 0x7E */
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
-		put(&s, garbage, sizeof garbage);
-		put_sample(&s, mode, XB_RX_64, 5);
-		put(&s, garbage, sizeof garbage);
-		put_sample(&s, mode, XB_RX_64, 6);
-		put(&s, garbage, 3);
+		struct xbt_stream s = { .n = 0 };
+		xbt_put(&s, garbage, sizeof garbage);
+		xbt_put_sample(&s, mode, XB_RX_64, 5);
+		xbt_put(&s, garbage, sizeof garbage);
+		xbt_put_sample(&s, mode, XB_RX_64, 6);
+		xbt_put(&s, garbage, 3);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 2);
 		assert_sample(&g.r[0], 5, XB_RX_64);
@@ -306,13 +207,13 @@ static void test_checksum_error(void **state)
 	static struct got g;
 	static struct xbeed_link l;
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
-		put_sample(&s, mode, XB_RX_16, 10);
+		struct xbt_stream s = { .n = 0 };
+		xbt_put_sample(&s, mode, XB_RX_16, 10);
 		size_t bad_at = s.n;
-		put_sample(&s, mode, XB_RX_16, 11);
-		corrupt_last(&s); /* its checksum */
-		size_t bad_len = mode == 2 ? unescaped_len(s.b + bad_at, s.n - bad_at) : s.n - bad_at;
-		put_sample(&s, mode, XB_RX_16, 12);
+		xbt_put_sample(&s, mode, XB_RX_16, 11);
+		xbt_corrupt_last(&s); /* its checksum */
+		size_t bad_len = mode == 2 ? xbt_unescaped_len(s.b + bad_at, s.n - bad_at) : s.n - bad_at;
+		xbt_put_sample(&s, mode, XB_RX_16, 12);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 2);
 		assert_sample(&g.r[0], 10, XB_RX_16);
@@ -331,12 +232,12 @@ static void test_length_error(void **state)
 	const uint8_t zero_len[] = { 0x7E, 0x00, 0x00 };
 	const uint8_t long_len[] = { 0x7E, 0x01, 0x01 }; /* 257 > XB_MAX_DATA */
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
-		put_sample(&s, mode, XB_RX_ZIGBEE, 20);
-		put(&s, zero_len, sizeof zero_len);
-		put_sample(&s, mode, XB_RX_ZIGBEE, 21);
-		put(&s, long_len, sizeof long_len);
-		put_sample(&s, mode, XB_RX_ZIGBEE, 22);
+		struct xbt_stream s = { .n = 0 };
+		xbt_put_sample(&s, mode, XB_RX_ZIGBEE, 20);
+		xbt_put(&s, zero_len, sizeof zero_len);
+		xbt_put_sample(&s, mode, XB_RX_ZIGBEE, 21);
+		xbt_put(&s, long_len, sizeof long_len);
+		xbt_put_sample(&s, mode, XB_RX_ZIGBEE, 22);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 3);
 		for (int i = 0; i < 3; i++)
@@ -352,17 +253,17 @@ static void test_unknown_and_too_short(void **state)
 	static struct got g;
 	static struct xbeed_link l;
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
+		struct xbt_stream s = { .n = 0 };
 		uint8_t wire[XB_MAX_WIRE], d[16] = { 0 };
 		/* a modem status (0x8A) and a transmit status (0x8B): not receive frames */
-		put(&s, wire, xb_frame_encode(mode, 0x8A, (const uint8_t[]){ 0x00 }, 1, wire, sizeof wire));
-		put(&s, wire, xb_frame_encode(mode, 0x8B, d, 6, wire, sizeof wire));
+		xbt_put(&s, wire, xb_frame_encode(mode, 0x8A, (const uint8_t[]){ 0x00 }, 1, wire, sizeof wire));
+		xbt_put(&s, wire, xb_frame_encode(mode, 0x8B, d, 6, wire, sizeof wire));
 		/* receive types shorter than their own header */
-		put(&s, wire, xb_frame_encode(mode, XB_RX_ZIGBEE, d, 10, wire, sizeof wire));
-		put(&s, wire, xb_frame_encode(mode, XB_RX_EXPLICIT, d, 16, wire, sizeof wire));
-		put(&s, wire, xb_frame_encode(mode, XB_RX_64, d, 9, wire, sizeof wire));
-		put(&s, wire, xb_frame_encode(mode, XB_RX_16, d, 3, wire, sizeof wire));
-		put_sample(&s, mode, XB_RX_EXPLICIT, 30);
+		xbt_put(&s, wire, xb_frame_encode(mode, XB_RX_ZIGBEE, d, 10, wire, sizeof wire));
+		xbt_put(&s, wire, xb_frame_encode(mode, XB_RX_EXPLICIT, d, 16, wire, sizeof wire));
+		xbt_put(&s, wire, xb_frame_encode(mode, XB_RX_64, d, 9, wire, sizeof wire));
+		xbt_put(&s, wire, xb_frame_encode(mode, XB_RX_16, d, 3, wire, sizeof wire));
+		xbt_put_sample(&s, mode, XB_RX_EXPLICIT, 30);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 1);
 		assert_sample(&g.r[0], 30, XB_RX_EXPLICIT);
@@ -377,17 +278,17 @@ static void test_payload_errors(void **state)
 	static struct got g;
 	static struct xbeed_link l;
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
-		struct dh_sample d = sample(40);
+		struct xbt_stream s = { .n = 0 };
+		struct dh_sample d = xbt_sample(40);
 		uint8_t p[DH_PAYLOAD_BYTES + 1];
 		dh_encode(&d, p);
 		p[DH_PAYLOAD_BYTES] = 0;
-		put_rx(&s, mode, XB_RX_64, p, DH_PAYLOAD_BYTES - 1); /* short */
-		put_rx(&s, mode, XB_RX_64, p, DH_PAYLOAD_BYTES + 1); /* long */
-		put_rx(&s, mode, XB_RX_64, p, 0);                    /* empty */
+		xbt_put_rx(&s, mode, XB_RX_64, p, DH_PAYLOAD_BYTES - 1); /* short */
+		xbt_put_rx(&s, mode, XB_RX_64, p, DH_PAYLOAD_BYTES + 1); /* long */
+		xbt_put_rx(&s, mode, XB_RX_64, p, 0);                    /* empty */
 		p[0] = DH_VERSION + 1;
-		put_rx(&s, mode, XB_RX_64, p, DH_PAYLOAD_BYTES);     /* another version */
-		put_sample(&s, mode, XB_RX_64, 41);
+		xbt_put_rx(&s, mode, XB_RX_64, p, DH_PAYLOAD_BYTES);     /* another version */
+		xbt_put_sample(&s, mode, XB_RX_64, 41);
 		feed3(mode, &s, &g, &l);
 		assert_int_equal(g.n, 1);
 		assert_sample(&g.r[0], 41, XB_RX_64);
@@ -400,29 +301,29 @@ static void test_truncated_frame_mode2_aborts(void **state)
 	(void)state;
 	static struct got g;
 	static struct xbeed_link l;
-	struct stream s = { .n = 0 };
-	put_sample(&s, 2, XB_RX_ZIGBEE, 50);
+	struct xbt_stream s = { .n = 0 };
+	xbt_put_sample(&s, 2, XB_RX_ZIGBEE, 50);
 	size_t cut_at = s.n;
-	put_sample(&s, 2, XB_RX_ZIGBEE, 51);
+	xbt_put_sample(&s, 2, XB_RX_ZIGBEE, 51);
 	size_t whole = s.n - cut_at;
 	s.n = cut_at + whole / 2; /* the second frame cut in half (no escape at the cut) */
 	assert_true(s.b[s.n - 1] != XB_ESC);
-	put_sample(&s, 2, XB_RX_ZIGBEE, 52);
+	xbt_put_sample(&s, 2, XB_RX_ZIGBEE, 52);
 	feed3(2, &s, &g, &l);
 	assert_int_equal(g.n, 2);
 	assert_sample(&g.r[0], 50, XB_RX_ZIGBEE);
 	assert_sample(&g.r[1], 52, XB_RX_ZIGBEE);
 	assert_only(&l.rec, 2, 0, 0, 0, 0, 1, 1, 0);
-	assert_int_equal(l.rec.bytes_discarded, unescaped_len(s.b + cut_at, whole / 2));
+	assert_int_equal(l.rec.bytes_discarded, xbt_unescaped_len(s.b + cut_at, whole / 2));
 
 	/* mode 1 cannot tell: the cut frame swallows the next one, fails its
 	 * checksum, and the next one is found on the rescan: nothing lost */
 	s.n = 0;
-	put_sample(&s, 1, XB_RX_ZIGBEE, 50);
+	xbt_put_sample(&s, 1, XB_RX_ZIGBEE, 50);
 	cut_at = s.n;
-	put_sample(&s, 1, XB_RX_ZIGBEE, 51);
+	xbt_put_sample(&s, 1, XB_RX_ZIGBEE, 51);
 	s.n = cut_at + (s.n - cut_at) / 2;
-	put_sample(&s, 1, XB_RX_ZIGBEE, 52);
+	xbt_put_sample(&s, 1, XB_RX_ZIGBEE, 52);
 	feed3(1, &s, &g, &l);
 	assert_int_equal(g.n, 2);
 	assert_sample(&g.r[1], 52, XB_RX_ZIGBEE);
@@ -436,12 +337,12 @@ static void test_escape_error_mode2(void **state)
 	(void)state;
 	static struct got g;
 	static struct xbeed_link l;
-	struct stream s = { .n = 0 };
-	put_sample(&s, 2, XB_RX_16, 60);
+	struct xbt_stream s = { .n = 0 };
+	xbt_put_sample(&s, 2, XB_RX_16, 60);
 	/* a frame whose length is escaped (0x11), cut after an escape byte: the
 	 * next frame's delimiter follows the escape */
-	put(&s, (const uint8_t[]){ 0x7E, 0x00, XB_ESC, 0x11 ^ 0x20, 0x81, XB_ESC }, 6);
-	put_sample(&s, 2, XB_RX_16, 61);
+	xbt_put(&s, (const uint8_t[]){ 0x7E, 0x00, XB_ESC, 0x11 ^ 0x20, 0x81, XB_ESC }, 6);
+	xbt_put_sample(&s, 2, XB_RX_16, 61);
 	feed3(2, &s, &g, &l);
 	assert_int_equal(g.n, 2);
 	assert_sample(&g.r[1], 61, XB_RX_16);
@@ -455,24 +356,24 @@ static void test_mixed_stream_every_counter(void **state)
 	static struct got g;
 	static struct xbeed_link l;
 	for (int mode = 1; mode <= 2; mode++) {
-		struct stream s = { .n = 0 };
+		struct xbt_stream s = { .n = 0 };
 		uint32_t c = 100, want[64];
 		size_t nwant = 0;
 		uint8_t wire[XB_MAX_WIRE];
 		const uint8_t types[] = { XB_RX_ZIGBEE, XB_RX_EXPLICIT, XB_RX_64, XB_RX_16 };
 		for (int round = 0; round < 8; round++) {
 			uint8_t t = types[round % 4];
-			put_sample(&s, mode, t, c);
+			xbt_put_sample(&s, mode, t, c);
 			want[nwant++] = c++;
-			put(&s, (const uint8_t[]){ 0x00, 0xFF, 0x42 }, 3);        /* garbage */
-			put_sample(&s, mode, t, c);
-			corrupt_last(&s);                                          /* bad checksum */
+			xbt_put(&s, (const uint8_t[]){ 0x00, 0xFF, 0x42 }, 3);        /* garbage */
+			xbt_put_sample(&s, mode, t, c);
+			xbt_corrupt_last(&s);                                          /* bad checksum */
 			c++;
-			put(&s, wire, xb_frame_encode(mode, 0x8A, (const uint8_t[]){ 0x06 }, 1, wire,
+			xbt_put(&s, wire, xb_frame_encode(mode, 0x8A, (const uint8_t[]){ 0x06 }, 1, wire,
 						      sizeof wire));                /* unknown */
-			put_rx(&s, mode, t, (const uint8_t *)"short", 5);          /* payload error */
+			xbt_put_rx(&s, mode, t, (const uint8_t *)"short", 5);          /* payload error */
 			c += 2;                                                    /* 2 not sent */
-			put_sample(&s, mode, t, c);
+			xbt_put_sample(&s, mode, t, c);
 			want[nwant++] = c++;
 		}
 		feed3(mode, &s, &g, &l);
@@ -500,8 +401,8 @@ static void test_mixed_stream_every_counter(void **state)
 /* One sample with counter c fed at t_ns. */
 static void feed_one(struct xbeed_link *l, uint32_t c, int64_t t_ns)
 {
-	struct stream s = { .n = 0 };
-	put_sample(&s, l->parser.mode, XB_RX_16, c);
+	struct xbt_stream s = { .n = 0 };
+	xbt_put_sample(&s, l->parser.mode, XB_RX_16, c);
 	assert_int_equal(xbeed_link_feed(l, s.b, s.n, t_ns), 1);
 }
 

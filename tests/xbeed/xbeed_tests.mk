@@ -2,5 +2,5 @@
 # frames built here and Digi's vectors, and the daemon itself as a child
 # process on a pty (run from the top of the tree: config/sim.ini).
 
-$(eval $(call test_prog,test_xbeed_link,tests/xbeed/test_xbeed_link.c,$(LIBXBEEDLINK) $(LIBXBEE),-lm))
+$(eval $(call test_prog,test_xbeed_link,tests/xbeed/test_xbeed_link.c tests/xbeed/xbeed_testlib.c,$(LIBXBEEDLINK) $(LIBXBEE),-lm))
 TESTS += test_xbeed_link
