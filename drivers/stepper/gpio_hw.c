@@ -72,7 +72,7 @@ int gpio_port_open_hw(struct gpio_port *p, const struct gpio_hw_cfg *cfg, const 
 	h->chip = gpiod_chip_open_lookup(cfg->chip);
 	if (!h->chip) {
 		snprintf(err, GPIO_ERR_MAX,
-			 "GPIO chip \"%s\": cannot open: %s (check stepperd.gpio_chip and that "
+			 "GPIO chip \"%s\": cannot open: %s (check stepperd.chip and that "
 			 "the user may open /dev/gpiochip*)",
 			 cfg->chip, strerror(errno));
 		free(h);
@@ -80,9 +80,11 @@ int gpio_port_open_hw(struct gpio_port *p, const struct gpio_hw_cfg *cfg, const 
 	}
 	unsigned outs[3] = { cfg->step, cfg->dir, cfg->enable };
 	unsigned ins[2] = { cfg->limit_lower, cfg->limit_upper };
-	int zeros[3] = { 0, 0, 0 };
+	/* the lines come up at their initial levels, never a glitch through 0 */
+	int initial[3] = { (cfg->initial_out & GPIO_OUT_STEP) != 0, (cfg->initial_out & GPIO_OUT_DIR) != 0,
+			   (cfg->initial_out & GPIO_OUT_ENABLE) != 0 };
 	if (gpiod_chip_get_lines(h->chip, outs, 3, &h->out) < 0 ||
-	    gpiod_line_request_bulk_output(&h->out, consumer, zeros) < 0) {
+	    gpiod_line_request_bulk_output(&h->out, consumer, initial) < 0) {
 		snprintf(err, GPIO_ERR_MAX,
 			 "GPIO chip \"%s\": output lines %u, %u, %u: %s (busy or no such line: "
 			 "check stepperd.step_line, dir_line, enable_line)",
@@ -102,6 +104,6 @@ int gpio_port_open_hw(struct gpio_port *p, const struct gpio_hw_cfg *cfg, const 
 		free(h);
 		return -1;
 	}
-	*p = (struct gpio_port){ .ops = &hops, .impl = h, .last_out = 0 };
+	*p = (struct gpio_port){ .ops = &hops, .impl = h, .last_out = cfg->initial_out };
 	return 0;
 }

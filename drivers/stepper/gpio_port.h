@@ -28,6 +28,8 @@ struct gpio_hw_cfg {
 	char chip[64];          /* "gpiochip0" or a /dev path */
 	unsigned step, dir, enable, limit_lower, limit_upper; /* line offsets */
 	bool limits_active_low; /* switches pull to ground when hit */
+	uint32_t initial_out;   /* GPIO_OUT_* levels the lines take at open (ENABLE
+				 * at its disabling level, whatever its polarity) */
 };
 
 struct gpio_port;
@@ -48,8 +50,10 @@ struct gpio_port {
 int gpio_port_open_hw(struct gpio_port *p, const struct gpio_hw_cfg *cfg, const char *consumer,
 		      char err[GPIO_ERR_MAX]);
 
-/* Opens the virtual chip of a bus instance (rigsim must run). 0 or -1. */
-int gpio_port_open_virtual(struct gpio_port *p, const char *instance, char err[GPIO_ERR_MAX]);
+/* Opens the virtual chip of a bus instance (rigsim must run), the outputs at
+ * initial_out (GPIO_OUT_* levels) from the first record on. 0 or -1. */
+int gpio_port_open_virtual(struct gpio_port *p, const char *instance, uint32_t initial_out,
+			   char err[GPIO_ERR_MAX]);
 
 static inline int gpio_port_set(struct gpio_port *p, uint32_t outputs, int64_t now_ns)
 {

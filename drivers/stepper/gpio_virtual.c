@@ -49,7 +49,8 @@ static void vclose(struct gpio_port *p)
 
 static const struct gpio_port_ops vops = { vset, vget, vclose };
 
-int gpio_port_open_virtual(struct gpio_port *p, const char *instance, char err[GPIO_ERR_MAX])
+int gpio_port_open_virtual(struct gpio_port *p, const char *instance, uint32_t initial_out,
+			   char err[GPIO_ERR_MAX])
 {
 	struct vport *v = calloc(1, sizeof *v);
 	if (!v) {
@@ -75,9 +76,9 @@ int gpio_port_open_virtual(struct gpio_port *p, const char *instance, char err[G
 		free(v);
 		return -1;
 	}
-	*p = (struct gpio_port){ .ops = &vops, .impl = v, .last_out = 0 };
-	/* publish the initial levels (all low) so the emulator knows them */
-	struct ch_gpio_out_rec r = { .h.t_ns = bus_now_ns(), .levels = 0, .changed = 0 };
+	*p = (struct gpio_port){ .ops = &vops, .impl = v, .last_out = initial_out };
+	/* publish the initial levels so the emulator knows them */
+	struct ch_gpio_out_rec r = { .h.t_ns = bus_now_ns(), .levels = initial_out, .changed = 0 };
 	bus_writer_publish(v->out, &r, r.h.t_ns);
 	return 0;
 }

@@ -58,10 +58,12 @@ int stepperd_port_open(struct gpio_port *p, const struct stepperd_config *c, int
 {
 	const struct stepperd_params *s = &c->off.stepperd;
 	char gerr[GPIO_ERR_MAX];
+	/* at open: STEP low, DIR low, the driver disabled */
+	uint32_t initial = s->enable_active_low ? GPIO_OUT_ENABLE : 0;
 	if (s->gpio == STEPPERD_GPIO_VIRTUAL) {
 		if (wait_gpio_in(c->off.rtl.bus.instance, s->attach_timeout_s, stop_fd, err) < 0)
 			return -1;
-		if (gpio_port_open_virtual(p, c->off.rtl.bus.instance, gerr) < 0) {
+		if (gpio_port_open_virtual(p, c->off.rtl.bus.instance, initial, gerr) < 0) {
 			snprintf(err, STEPPERD_ERR_MAX, "%s", gerr);
 			return -1;
 		}
@@ -74,6 +76,7 @@ int stepperd_port_open(struct gpio_port *p, const struct stepperd_config *c, int
 		.limit_lower = (unsigned)s->limit_lower_line,
 		.limit_upper = (unsigned)s->limit_upper_line,
 		.limits_active_low = s->limits_active_low,
+		.initial_out = initial,
 	};
 	snprintf(hw.chip, sizeof hw.chip, "%s", s->chip);
 	if (gpio_port_open_hw(p, &hw, "stepperd", gerr) < 0) {

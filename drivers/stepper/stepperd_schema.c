@@ -47,7 +47,8 @@ static const struct cfg_key keys[] = {
 	      "exit (status 2) instead of running without SCHED_FIFO or locked memory"),
 	ROW_I(stack_kib, "256", "KiB", 128, 65536, "pulse thread stack, prefaulted"),
 	ROW_D(attach_timeout_s, "10", "s", 0, 3600,
-	      "at start, wait this long for the cmd channel (rtloop) and, virtual, the chip (rigsim)"),
+	      "virtual: wait this long for rigsim's chip, then exit 1; the cmd channel (rtloop) "
+	      "is awaited without end, feed 0, with a warning after this long"),
 };
 
 struct cfg_schema stepperd_schema(struct stepperd_params *p)

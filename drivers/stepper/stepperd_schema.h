@@ -37,7 +37,7 @@ struct stepperd_params {
 	int cpu;                  /* CPU to pin it to, -1 for none */
 	bool refuse_degraded;     /* exit 2 rather than run without real-time */
 	int stack_kib;            /* pulse thread stack, prefaulted */
-	double attach_timeout_s;  /* wait this long for the cmd channel's writer */
+	double attach_timeout_s;  /* wait this long for the chip; warn after this long without cmd */
 };
 
 struct cfg_schema stepperd_schema(struct stepperd_params *p);

@@ -227,11 +227,13 @@ static void test_line_drains_at_the_baud_rate(void **state)
 	double expect_ms = (double)queued / 960.0 * 1e3;
 	print_message("%zu bytes at 9600 baud: %d ms (expected %.1f)\n", queued, ms, expect_ms);
 	assert_true(fabs(ms - expect_ms) <= 2);
-	/* an idle line saves at most a burst of credit */
+	/* an idle line saves no credit: a frame queued after a second of
+	 * silence still takes its 29 ms */
 	size_t due = emu_xbee_due(&x, 1000000000);
 	assert_int_equal(due, 0);
 	emu_xbee_sample(&x, 0, 0);
-	assert_true(emu_xbee_due(&x, 0) <= 64);
+	assert_int_equal(emu_xbee_due(&x, 0), 0);
+	assert_int_equal(emu_xbee_due(&x, 10000000), 9); /* 10 ms: 9.6 bytes */
 }
 
 static void test_queue_overflow_counted(void **state)

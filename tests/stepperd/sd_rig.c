@@ -120,7 +120,13 @@ bool sd_enabled(const struct sd *h)
 static void on_gpio(struct sd *h, const struct ch_gpio_out_rec *r)
 {
 	uint32_t was = h->levels, now = r->levels, ch = was ^ now;
-	h->gpio_recs++;
+	if (h->gpio_recs++ == 0) {
+		/* the chip's initial levels: nothing changed, the driver disabled */
+		if (r->changed != 0 || enabled_of(h, now))
+			h->bad_initial++;
+		h->levels = now;
+		return;
+	}
 	if ((ch & GPIO_OUT_STEP) && (ch & GPIO_OUT_DIR))
 		h->step_dir_together++;
 	if (ch & GPIO_OUT_DIR) {

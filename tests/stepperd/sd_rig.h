@@ -56,6 +56,7 @@ struct sd {
 	uint64_t gpio_recs, gpio_lost;
 	int64_t pos;                /* net edges, + feed */
 	uint64_t rises_feed, rises_retract, rises_disabled;
+	uint64_t bad_initial;     /* first gpio-out record not "unchanged, disabled" */
 	uint64_t step_dir_together; /* records changing STEP and DIR at once */
 	uint64_t dir_while_high;    /* DIR changes while STEP was high */
 	int64_t rise_t, fall_t, dir_t;

@@ -56,17 +56,16 @@ static void expect_clean_exit(struct sd *h)
 	assert_int_equal(h->gpio_lost, 0);
 	assert_int_equal(h->stepper_lost, 0);
 	assert_int_equal(h->rises_disabled, 0);
+	assert_int_equal(h->bad_initial, 0);
 }
 
-/* ENABLE: deasserted at open (a change only when the chip's initial
- * all-low levels meant enabled), asserted once, not before the first
- * record, and deasserted at the end. */
+/* ENABLE: deasserted from the chip's first levels on (gpio_port's
+ * initial_out), asserted once, not before the first record, and deasserted
+ * at the end. */
 static void expect_enable_history(const struct sd *h)
 {
 	size_t i = 0;
-	if (h->nenable && !h->enable_on[0])
-		i = 1;
-	if (h->nenable - i != 2 || !h->enable_on[i] || h->enable_on[i + 1])
+	if (h->nenable != 2 || !h->enable_on[i] || h->enable_on[i + 1])
 		fail_msg("ENABLE changed %zu times (expected: on once, off at exit)", h->nenable);
 	assert_true(h->enable_t[i] >= h->first_rec_ns);
 }

@@ -10,7 +10,6 @@
 #include "tools/rigsim/emu_xbee.h"
 
 #define LINE_BITS_PER_BYTE 10.0 /* start, 8 data, stop */
-#define CREDIT_MAX 64.0         /* bytes: the UART's burst after an idle line */
 #define LOW_BATTERY_V 3.3
 
 void emu_xbee_init(struct emu_xbee *x, const struct emu_params *p)
@@ -135,6 +134,8 @@ void emu_xbee_sample(struct emu_xbee *x, double omega2_rad_s, double domega2_rad
 		x->n.overflows++;
 		return;
 	}
+	if (x->qlen == 0)
+		x->credit = 0; /* an idle line: the first byte starts now, not earlier */
 	put(x, junk, njunk);
 	put(x, wire, n);
 	x->after_truncate = fault == TRUNCATE;
@@ -153,8 +154,6 @@ void emu_xbee_sample(struct emu_xbee *x, double omega2_rad_s, double domega2_rad
 size_t emu_xbee_due(struct emu_xbee *x, int64_t dt_ns)
 {
 	x->credit += (double)dt_ns * x->bytes_per_ns;
-	if (x->qlen == 0 && x->credit > CREDIT_MAX)
-		x->credit = CREDIT_MAX; /* an idle line saves no more than a burst */
 	size_t due = (size_t)x->credit;
 	return due < x->qlen ? due : x->qlen;
 }

@@ -4,7 +4,8 @@
  * XBee RX frame (configured type and API mode) queued for the serial line,
  * with the faults of the test hook injected at most one per frame; the
  * queue drains at the baud rate (10 bits per byte) into whatever writes the
- * wire (emu_pty.h).
+ * wire (emu_pty.h): a frame queued on an idle line starts then, its last
+ * byte leaves len * 10 / baud later (2.4 ms for 28 bytes at 115200 baud).
  *
  * Faults (per frame, one at most, drawn from the fault seed's own stream):
  *   garbage   a burst of 1..fault_garbage_max random bytes before the frame,
