@@ -11,3 +11,8 @@ $(eval $(call test_prog,test_rig_emu,tests/rig/test_rig_emu.c $(RIG_HARNESS),$(R
 TESTS += test_rig_emu
 $(TESTBIN)/test_rig_emu: | $(RIGSIM)
 $(OBJ)/tests/rig/test_rig_emu.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"'
+
+$(eval $(call test_prog,test_rig_xbeed,tests/rig/test_rig_xbeed.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_xbeed
+$(TESTBIN)/test_rig_xbeed: | $(RIGSIM) $(XBEED)
+$(OBJ)/tests/rig/test_rig_xbeed.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"'
