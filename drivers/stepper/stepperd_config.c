@@ -35,6 +35,7 @@ static int check(struct stepperd_config *c, char err[CFG_ERR_MAX])
 		.dir_feed_high = p->dir_feed_high,
 		.cmd_stale_ns = llround(p->cmd_stale_s * 1e9),
 		.publish_ns = llround(p->publish_s * 1e9),
+		.limit_release_ns = llround(p->limit_release_s * 1e9),
 	};
 	const char *why = dda_params_check(&c->pulse.dda);
 	double pulse_ticks = fmax(1.0, ceil((double)c->pulse.dda.pulse_ns / (double)c->pulse.dda.tick_ns));

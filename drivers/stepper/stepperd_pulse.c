@@ -106,6 +106,29 @@ void stepperd_pulse_record(const struct stepperd_pulse *s, int64_t now_ns, struc
 	};
 }
 
+/* A switch reading hit counts at once; it is released only after reading
+ * clear for limit_release_ns without a break, so a bouncing contact cannot
+ * let the carriage creep on into it. */
+static uint32_t debounce(struct stepperd_pulse *s, uint32_t in, int64_t now_ns)
+{
+	static const uint32_t in_bit[2] = { GPIO_IN_LIMIT_LOWER, GPIO_IN_LIMIT_UPPER };
+	static const uint32_t out_bit[2] = { CH_LIMIT_LOWER, CH_LIMIT_UPPER };
+	uint32_t limits = 0;
+	for (int i = 0; i < 2; i++) {
+		bool was = (s->limits & out_bit[i]) != 0;
+		if (in & in_bit[i]) {
+			s->clear_since_ns[i] = 0;
+			limits |= out_bit[i];
+		} else if (was) {
+			if (s->clear_since_ns[i] == 0)
+				s->clear_since_ns[i] = now_ns;
+			if (now_ns - s->clear_since_ns[i] < s->c.limit_release_ns)
+				limits |= out_bit[i];
+		}
+	}
+	return limits;
+}
+
 void stepperd_pulse_tick(void *arg, const struct rt_tick *t)
 {
 	struct stepperd_pulse *s = arg;
@@ -117,8 +140,7 @@ void stepperd_pulse_tick(void *arg, const struct rt_tick *t)
 		port_failed(s, rc);
 		in = GPIO_IN_LIMIT_LOWER | GPIO_IN_LIMIT_UPPER; /* unknown: no motion */
 	}
-	s->limits = ((in & GPIO_IN_LIMIT_LOWER) ? CH_LIMIT_LOWER : 0u) |
-		    ((in & GPIO_IN_LIMIT_UPPER) ? CH_LIMIT_UPPER : 0u);
+	s->limits = debounce(s, in, t->wake_ns);
 
 	bool fresh;
 	double cmd = read_cmd(s, t->wake_ns, &fresh);

@@ -62,6 +62,7 @@ struct stepperd_pulse_cfg {
 	bool dir_feed_high;       /* DIR high moves the carriage toward the rock */
 	int64_t cmd_stale_ns;     /* cmd heartbeat older than this: stale */
 	int64_t publish_ns;       /* stepper record period, a whole number of ticks */
+	int64_t limit_release_ns; /* a hit switch counts until it reads clear this long */
 };
 
 struct stepperd_pulse {
@@ -75,7 +76,8 @@ struct stepperd_pulse {
 	bool published;           /* the first record is out (ENABLE may assert) */
 	bool had_fresh;           /* a fresh cmd has been seen (STARTING is over) */
 	double cmd_m_s;           /* the command in effect this tick */
-	uint32_t limits;          /* CH_LIMIT_* this tick */
+	uint32_t limits;          /* CH_LIMIT_* this tick (hit, or released too recently) */
+	int64_t clear_since_ns[2]; /* lower, upper: reading clear since (0: reads hit) */
 	uint32_t state;           /* enum stepperd_state this tick */
 	uint64_t overruns;        /* the pulse thread's skipped periods */
 	uint32_t outputs;         /* GPIO_OUT_* levels set this tick */

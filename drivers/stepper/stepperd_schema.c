@@ -39,6 +39,9 @@ static const struct cfg_key keys[] = {
 	ROW_D(a_max_m_s2, "0.1", "m/s^2", 1e-6, 100, "feed acceleration limit"),
 	ROW_D(cmd_stale_s, "0.05", "s", 0.001, 10,
 	      "the cmd channel older than this (or its writer dead): the feed is stopped"),
+	ROW_D(limit_release_s, "0.02", "s", 0, 1,
+	      "a hit limit switch counts as hit until it has read clear this long without a "
+	      "break (debounce; hits count at once)"),
 	ROW_D(publish_s, "0.001", "s", 1e-4, 1, "stepper channel record period"),
 	ROW_I(capacity, "1024", "records", 2, 1 << 20, "slots of the stepper ring (power of two)"),
 	ROW_I(priority, "70", "", 1, 99, "SCHED_FIFO priority of the pulse thread"),

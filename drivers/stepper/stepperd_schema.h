@@ -31,6 +31,7 @@ struct stepperd_params {
 	double v_max_m_s;         /* feed speed limit */
 	double a_max_m_s2;        /* feed acceleration limit */
 	double cmd_stale_s;       /* cmd older than this: the feed is stopped */
+	double limit_release_s;   /* a hit switch counts until it reads clear this long */
 	double publish_s;         /* stepper channel record period */
 	int capacity;             /* slots of the stepper ring, power of two */
 	int priority;             /* SCHED_FIFO priority of the pulse thread */

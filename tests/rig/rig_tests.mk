@@ -16,3 +16,8 @@ $(eval $(call test_prog,test_rig_xbeed,tests/rig/test_rig_xbeed.c $(RIG_HARNESS)
 TESTS += test_rig_xbeed
 $(TESTBIN)/test_rig_xbeed: | $(RIGSIM) $(XBEED)
 $(OBJ)/tests/rig/test_rig_xbeed.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"'
+
+$(eval $(call test_prog,test_rig_stepperd,tests/rig/test_rig_stepperd.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_stepperd
+$(TESTBIN)/test_rig_stepperd: | $(RIGSIM) $(STEPPERD)
+$(OBJ)/tests/rig/test_rig_stepperd.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSTEPPERD_BIN='"$(STEPPERD)"'

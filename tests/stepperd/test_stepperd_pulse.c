@@ -388,6 +388,38 @@ static void test_limit_halts_refuses_toward_allows_away(void **state)
 	rig_close(&r);
 }
 
+/* A bouncing switch: hit counts at once, release only after reading clear
+ * for limit_release_ns without a break. */
+static void test_limit_release_is_debounced(void **state)
+{
+	(void)state;
+	struct stepperd_pulse_cfg c = cfg_default();
+	c.limit_release_ns = 20000000; /* 20 ms = 200 ticks */
+	struct rig r;
+	rig_open(&r, "pdebounce", &c);
+	stepperd_pulse_offer_cmd(&r.s, r.cmd_r);
+	run(&r, 1000, true, V_MAX);
+	r.f.inputs = GPIO_IN_LIMIT_LOWER;
+	run(&r, 1, true, V_MAX);
+	assert_true(r.s.dda.v_m_s == 0);
+	int64_t rises = r.f.rises;
+	/* chatter: clear for 150 ticks, hit for 1, clear for 150: still hit */
+	r.f.inputs = 0;
+	run(&r, 150, true, V_MAX);
+	r.f.inputs = GPIO_IN_LIMIT_LOWER;
+	run(&r, 1, true, V_MAX);
+	r.f.inputs = 0;
+	run(&r, 150, true, V_MAX);
+	assert_int_equal(r.s.limits, CH_LIMIT_LOWER);
+	assert_int_equal(r.f.rises, rises);
+	/* clear for the whole release time: released, the feed resumes */
+	run(&r, 60, true, V_MAX);
+	assert_int_equal(r.s.limits, 0);
+	run(&r, 1000, true, V_MAX);
+	assert_true(r.f.rises > rises + 10);
+	rig_close(&r);
+}
+
 static void test_publish_period_on_the_planned_grid(void **state)
 {
 	(void)state;
@@ -479,6 +511,7 @@ int main(void)
 		cmocka_unit_test(test_polarity_of_dir_and_enable),
 		cmocka_unit_test(test_stale_cmd_ramps_to_zero_at_a_max),
 		cmocka_unit_test(test_limit_halts_refuses_toward_allows_away),
+		cmocka_unit_test(test_limit_release_is_debounced),
 		cmocka_unit_test(test_publish_period_on_the_planned_grid),
 		cmocka_unit_test(test_tick_allocates_nothing),
 		cmocka_unit_test(test_tick_makes_no_system_call),

@@ -127,8 +127,9 @@ void emu_gpio_switches(struct emu_gpio *e, double carriage_m, int64_t now_ns)
 				v = true;
 			else if (e->fault == EMU_LIMIT_STUCK_CLEAR)
 				v = false;
-			else if (now_ns < e->bounce_until_ns[sw])
-				v = (prng_next(&e->g) >> 63) != 0; /* chatter */
+			else if (now_ns < e->bounce_until_ns[sw] &&
+				 now_ns != e->bounce_until_ns[sw] - e->bounce_ns)
+				v = (prng_next(&e->g) >> 63) != 0; /* chatter after the first contact */
 		}
 		if (v)
 			levels |= sw == EMU_SWITCH_LOWER ? GPIO_IN_LIMIT_LOWER : GPIO_IN_LIMIT_UPPER;

@@ -21,7 +21,8 @@ enum emu_limit_fault {
 	EMU_LIMIT_OK = 0,       /* switches follow the carriage */
 	EMU_LIMIT_STUCK_HIT,    /* the chosen switch reads hit whatever the carriage */
 	EMU_LIMIT_STUCK_CLEAR,  /* the chosen switch never reads hit */
-	EMU_LIMIT_BOUNCE,       /* the chosen switch chatters for bounce_s at each change */
+	EMU_LIMIT_BOUNCE,       /* the chosen switch makes contact (or breaks it) when the
+				 * carriage gets there, then chatters for bounce_s */
 };
 enum emu_switch { EMU_SWITCH_LOWER = 0, EMU_SWITCH_UPPER = 1, EMU_SWITCH_BOTH = 2 };
 

@@ -1,0 +1,261 @@
+/*
+ * test_rig_stepperd.c - stepperd against rigsim's virtual GPIO chip, both as
+ * processes on a private bus instance, the test playing rtloop (cmd):
+ *   - a feed at the maximum rate: the carriage rigsim counted equals
+ *     stepperd's position exactly (no step lost between them, no gpio-out
+ *     record lost), and the distance is the commanded one within the
+ *     command's own timing;
+ *   - the feed-end switch: motion stops at it, feeding further is refused,
+ *     retracting moves away;
+ *   - a switch that bounces when hit: the carriage does not creep on into it;
+ *   - a switch stuck hit: no feed at all, retract works;
+ *   - a stale cmd: the feed stops on stepperd's own authority.
+ * The rock face is put out of reach so the carriage moves freely.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "shm/channels.h"
+#include "tests/rig/rig_harness.h"
+#include "tests/testutil.h"
+
+#define STEP_M (0.002 / (200 * 16)) /* [axial] defaults: 0.625 um */
+
+static char link_set[256];
+
+struct rig {
+	struct rig_proc p[2];
+	struct bus_reader *tr, *sr;
+	struct bus_writer *cw;
+	struct ch_truth_rec t;
+	struct ch_stepper_rec s;
+};
+
+static struct rig *up; /* the rig of the running test, for the teardown */
+
+/* cmocka teardown: a failed test leaves its processes and channels behind */
+static int teardown(void **state)
+{
+	(void)state;
+	if (!up)
+		return 0;
+	rig_stop(&up->p[1], 5000);
+	rig_stop(&up->p[0], 5000);
+	bus_reader_close(up->tr);
+	bus_reader_close(up->sr);
+	bus_writer_close(up->cw);
+	up = NULL;
+	return 0;
+}
+
+static void rig_up(struct rig *r, const char *const *sim_sets)
+{
+	memset(r, 0, sizeof *r);
+	up = r;
+	const char *sargs[RIG_MAX_ARGS];
+	size_t n = 0;
+	const char *base[] = { "--set", link_set, "--set", "axial.rock_face_m=0.5" };
+	for (size_t i = 0; i < 4; i++)
+		sargs[n++] = base[i];
+	for (size_t i = 0; sim_sets && sim_sets[i]; i++) {
+		sargs[n++] = "--set";
+		sargs[n++] = sim_sets[i];
+	}
+	sargs[n] = NULL;
+	const char *xargs[] = { "--set", "stepperd.gpio=virtual", NULL };
+	tu_cleanup_channel(rig_inst, CH_CMD);
+	struct bus_writer_opts o = { .capacity = 1024, .gid = (gid_t)-1 };
+	r->cw = bus_writer_open(rig_inst, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), &o);
+	assert_non_null(r->cw);
+	rig_start(&r->p[0], "rigsim", RIGSIM_BIN, sargs);
+	r->tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), BUS_FROM_HEAD, 5000);
+	rig_start(&r->p[1], "stepperd", STEPPERD_BIN, xargs);
+	r->sr = rig_attach(CH_STEPPER, CH_TYPE_STEPPER, sizeof(struct ch_stepper_rec), BUS_FROM_HEAD,
+			   5000);
+}
+
+static void rig_down(struct rig *r)
+{
+	int rs = rig_stop(&r->p[1], 5000), rr = rig_stop(&r->p[0], 5000);
+	if (rs != 0 || rr != 0)
+		rig_dump(r->p, 2);
+	assert_int_equal(rs, 0);
+	assert_int_equal(rr, 0);
+	bus_reader_close(r->tr);
+	bus_reader_close(r->sr);
+	bus_writer_close(r->cw);
+	up = NULL;
+}
+
+/* Commands feed for ms (publishing cmd at 1 kHz unless `silent`), then
+ * reads the latest truth and stepper records. */
+static void hold(struct rig *r, double feed, int ms, bool silent)
+{
+	int64_t t0 = bus_now_ns();
+	while (bus_now_ns() - t0 < (int64_t)ms * 1000000) {
+		if (!silent) {
+			struct ch_cmd_rec c = { .h.t_ns = bus_now_ns(), .feed_m_s = feed };
+			bus_writer_publish(r->cw, &c, c.h.t_ns);
+		}
+		tu_sleep_ms(1);
+	}
+	assert_int_equal(bus_reader_latest(r->tr, &r->t), 1);
+	assert_int_equal(bus_reader_latest(r->sr, &r->s), 1);
+}
+
+static void expect_same_carriage(struct rig *r)
+{
+	if (r->t.carriage_steps != r->s.pos_steps || r->t.gpio_lost != 0) {
+		rig_dump(r->p, 2);
+		fail_msg("rigsim counted %lld steps (%llu edge records lost), stepperd says %lld",
+			 (long long)r->t.carriage_steps, (unsigned long long)r->t.gpio_lost,
+			 (long long)r->s.pos_steps);
+	}
+	assert_true(fabs(r->t.carriage_m - (double)r->t.carriage_steps * STEP_M) < 1e-12);
+}
+
+static void test_feed_at_max_rate_no_step_lost(void **state)
+{
+	(void)state;
+	static struct rig r;
+	rig_up(&r, NULL);
+	hold(&r, 0, 300, false);
+	assert_int_equal(r.t.carriage_steps, 0);
+	uint64_t over0 = r.s.step_overruns;
+	int64_t t0 = bus_now_ns();
+	hold(&r, 0.002, 1000, false); /* v_max: 3200 microsteps/s */
+	int64_t t1 = bus_now_ns();
+	hold(&r, 0, 300, false);
+	expect_same_carriage(&r);
+	double commanded_s = (double)(t1 - t0) * 1e-9;
+	/* the ramps' triangles cancel; pulse-thread ticks this loaded machine
+	 * skipped are time the generator did not run */
+	uint64_t skipped = r.s.step_overruns - over0;
+	double run_s = commanded_s - (double)skipped * 1e-4;
+	double expect = 0.002 * run_s / STEP_M;
+	print_message("fed %lld microsteps (%.4f mm) for %.4f s at 3200/s commanded, %llu pulse "
+		      "ticks skipped: expected %.1f..%.1f; rigsim counted %llu edges, %llu records lost\n",
+		      (long long)r.s.pos_steps, r.s.pos_m * 1e3, commanded_s,
+		      (unsigned long long)skipped, expect, 0.002 * commanded_s / STEP_M,
+		      (unsigned long long)r.t.step_edges,
+		      (unsigned long long)r.t.gpio_lost);
+	/* the command's own edges are only as sharp as this test's 1 ms loop
+	 * (4 ms: 13 steps); a skipped tick loses at most its own time (the
+	 * generator's per-tick accuracy is test_stepperd_daemon's) */
+	double full = 0.002 * commanded_s / STEP_M;
+	assert_true((double)r.s.pos_steps >= expect - 13 && (double)r.s.pos_steps <= full + 13);
+	assert_int_equal(r.t.steps_disabled, 0);
+	/* and back */
+	hold(&r, -0.002, 500, false);
+	hold(&r, 0, 200, false);
+	expect_same_carriage(&r);
+	rig_down(&r);
+}
+
+static void test_limit_stops_and_only_retract_moves(void **state)
+{
+	(void)state;
+	static struct rig r;
+	const char *sim[] = { "emulator.limit_lower_m=0.0012", NULL };
+	rig_up(&r, sim);
+	hold(&r, 0, 200, false);
+	hold(&r, 0.002, 1200, false); /* reaches 1.2 mm after about 0.6 s */
+	expect_same_carriage(&r);
+	int64_t at = r.s.pos_steps;
+	print_message("stopped at %.4f mm (switch at 1.2000 mm), limits 0x%x, state %u\n",
+		      r.s.pos_m * 1e3, r.s.limits, r.s.state);
+	assert_true(r.s.limits & CH_LIMIT_LOWER);
+	assert_true(r.t.limits & CH_LIMIT_LOWER);
+	assert_true(r.s.pos_m >= 0.0012 && r.s.pos_m < 0.0012 + 4 * STEP_M);
+	assert_true(r.s.feed_m_s == 0);
+	hold(&r, 0.002, 300, false); /* feeding on is refused */
+	assert_int_equal(r.s.pos_steps, at);
+	hold(&r, -0.001, 300, false); /* retract moves away */
+	hold(&r, 0, 100, false);
+	expect_same_carriage(&r);
+	assert_true(r.s.pos_steps < at - 100);
+	assert_false(r.s.limits & CH_LIMIT_LOWER);
+	rig_down(&r);
+}
+
+static void test_bouncing_switch_no_creep(void **state)
+{
+	(void)state;
+	static struct rig r;
+	const char *sim[] = { "emulator.limit_lower_m=0.0012", "emulator.limit_fault=bounce",
+			      "emulator.limit_fault_switch=lower", "emulator.bounce_s=0.03", NULL };
+	rig_up(&r, sim);
+	hold(&r, 0, 200, false);
+	hold(&r, 0.002, 1500, false);
+	expect_same_carriage(&r);
+	print_message("bouncing switch: stopped at %.4f mm (switch at 1.2000 mm)\n", r.s.pos_m * 1e3);
+	assert_true(r.s.pos_m < 0.0012 + 4 * STEP_M);
+	rig_down(&r);
+}
+
+static void test_stuck_switch_refuses_feed(void **state)
+{
+	(void)state;
+	static struct rig r;
+	const char *sim[] = { "emulator.limit_fault=stuck_hit", "emulator.limit_fault_switch=lower",
+			      NULL };
+	rig_up(&r, sim);
+	hold(&r, 0.002, 500, false);
+	assert_int_equal(r.s.pos_steps, 0);
+	assert_true(r.s.limits & CH_LIMIT_LOWER);
+	hold(&r, -0.001, 300, false);
+	hold(&r, 0, 100, false);
+	expect_same_carriage(&r);
+	assert_true(r.s.pos_steps < -100);
+	rig_down(&r);
+}
+
+static void test_stale_cmd_stops_the_feed(void **state)
+{
+	(void)state;
+	static struct rig r;
+	rig_up(&r, NULL);
+	hold(&r, 0, 200, false);
+	hold(&r, 0.002, 500, false);
+	int64_t moving = r.s.pos_steps;
+	hold(&r, 0, 300, true); /* cmd silent: stale after stepperd.cmd_stale_s = 50 ms */
+	int64_t stopped = r.s.pos_steps;
+	hold(&r, 0, 300, true);
+	expect_same_carriage(&r);
+	print_message("cmd went silent at step %lld; stopped at %lld (%lld more), state %u\n",
+		      (long long)moving, (long long)stopped, (long long)(stopped - moving),
+		      r.s.state);
+	assert_int_equal(r.s.pos_steps, stopped);
+	/* at most 50 ms at 3200/s, the ramp (32 steps) and this test's loop */
+	assert_true(stopped - moving < 160 + 32 + 40);
+	assert_true(r.s.feed_m_s == 0);
+	rig_down(&r);
+}
+
+int main(void)
+{
+	tu_filter_from_env();
+	rig_setup("rigsd");
+	static char link_path[200];
+	snprintf(link_path, sizeof link_path, "%s/xbee", rig_dir);
+	snprintf(link_set, sizeof link_set, "emulator.xbee_link=%s", link_path);
+	const char *ch[] = { CH_TRUTH, CH_SERVO, CH_LOADCELL, "gpio-in", "gpio-out", CH_CMD,
+			     CH_STEPPER };
+	for (size_t i = 0; i < sizeof ch / sizeof ch[0]; i++)
+		tu_cleanup_channel(rig_inst, ch[i]);
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_teardown(test_feed_at_max_rate_no_step_lost, teardown),
+		cmocka_unit_test_teardown(test_limit_stops_and_only_retract_moves, teardown),
+		cmocka_unit_test_teardown(test_bouncing_switch_no_creep, teardown),
+		cmocka_unit_test_teardown(test_stuck_switch_refuses_feed, teardown),
+		cmocka_unit_test_teardown(test_stale_cmd_stops_the_feed, teardown),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
