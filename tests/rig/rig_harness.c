@@ -12,7 +12,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <poll.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -193,4 +196,41 @@ void rig_dump(struct rig_proc *procs, int n)
 		print_message("---- %s (%s)\n%s", procs[i].name, procs[i].log, s);
 		free(s);
 	}
+}
+
+int rig_request(const char *socket_path, const char *line, char *reply, size_t cap)
+{
+	int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+	if (fd < 0)
+		return -1;
+	struct sockaddr_un a = { .sun_family = AF_UNIX };
+	snprintf(a.sun_path, sizeof a.sun_path, "%s", socket_path);
+	if (connect(fd, (struct sockaddr *)&a, sizeof a) < 0) {
+		close(fd);
+		return -1;
+	}
+	char req[1100];
+	int n = snprintf(req, sizeof req, "%s\n", line);
+	if (write(fd, req, (size_t)n) != n) {
+		close(fd);
+		return -1;
+	}
+	size_t got = 0;
+	while (got + 1 < cap) {
+		struct pollfd p = { .fd = fd, .events = POLLIN };
+		if (poll(&p, 1, 5000) <= 0)
+			break;
+		ssize_t r = read(fd, reply + got, 1);
+		if (r <= 0)
+			break;
+		if (reply[got] == '\n') {
+			reply[got] = 0;
+			close(fd);
+			return 0;
+		}
+		got++;
+	}
+	reply[got] = 0;
+	close(fd);
+	return -1;
 }

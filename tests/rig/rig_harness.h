@@ -58,6 +58,11 @@ char *rig_log(const struct rig_proc *p);
 struct bus_reader *rig_attach(const char *channel, uint32_t type, uint32_t size,
 			      enum bus_reader_start start, int timeout_ms);
 
+/* One request on a control socket (rtloop's): connects, sends line + "\n",
+ * reads one reply line into reply (without the newline). 0, or -1 when the
+ * socket cannot be reached or answers nothing within 5 s. */
+int rig_request(const char *socket_path, const char *line, char *reply, size_t cap);
+
 /* Prints the logs of procs (on failure, for the reader). */
 void rig_dump(struct rig_proc *procs, int n);
 

@@ -21,3 +21,9 @@ $(eval $(call test_prog,test_rig_stepperd,tests/rig/test_rig_stepperd.c $(RIG_HA
 TESTS += test_rig_stepperd
 $(TESTBIN)/test_rig_stepperd: | $(RIGSIM) $(STEPPERD)
 $(OBJ)/tests/rig/test_rig_stepperd.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSTEPPERD_BIN='"$(STEPPERD)"'
+
+$(eval $(call test_prog,test_rig_full,tests/rig/test_rig_full.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_full
+$(TESTBIN)/test_rig_full: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP)
+$(OBJ)/tests/rig/test_rig_full.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"'
