@@ -10,29 +10,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_group.h"
 #include "rtloop/rtloop_config.h"
 #include "shm/bus.h"
 
 size_t rtl_schemas(struct rtl_config *c, struct cfg_schema out[RTL_NSCHEMAS])
 {
 	return offline_schemas(&c->off, out); /* [rtloop] and [bus] are among them */
-}
-
-int rtl_group_lookup(const char *name, gid_t *gid)
-{
-	char *end;
-	errno = 0;
-	unsigned long n = strtoul(name, &end, 10);
-	if (*name && !*end && errno == 0 && n < (gid_t)-1) {
-		*gid = (gid_t)n;
-		return 0;
-	}
-	struct group gr, *res = NULL;
-	char buf[4096];
-	if (getgrnam_r(name, &gr, buf, sizeof buf, &res) != 0 || !res)
-		return -1;
-	*gid = res->gr_gid;
-	return 0;
 }
 
 static bool pow2(int n)
@@ -76,14 +60,14 @@ static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
 		c->window_ns[ch] = llround(w * 1e9);
 	}
 	c->socket_gid = c->bus_gid = (gid_t)-1;
-	if (c->off.rtl.rt.socket_group[0] && rtl_group_lookup(c->off.rtl.rt.socket_group, &c->socket_gid) < 0) {
+	if (c->off.rtl.rt.socket_group[0] && rt_group_lookup(c->off.rtl.rt.socket_group, &c->socket_gid) < 0) {
 		snprintf(err, CFG_ERR_MAX,
 			 "%s: rtloop.socket_group: no group \"%s\" on this system: create it "
 			 "(groupadd %s) or change the key",
 			 f, c->off.rtl.rt.socket_group, c->off.rtl.rt.socket_group);
 		return -1;
 	}
-	if (c->off.rtl.bus.group[0] && rtl_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
+	if (c->off.rtl.bus.group[0] && rt_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
 		snprintf(err, CFG_ERR_MAX,
 			 "%s: bus.group: no group \"%s\" on this system: create it (groupadd %s) "
 			 "or change the key",

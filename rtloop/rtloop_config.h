@@ -44,7 +44,5 @@ size_t rtl_schemas(struct rtl_config *c, struct cfg_schema out[RTL_NSCHEMAS]);
 int rtl_config_load(struct rtl_config *c, const char *path, const char *const *ov, size_t nov,
 		    char err[CFG_ERR_MAX]);
 
-/* Resolves a group name or number; 0 and *gid, or -1. */
-int rtl_group_lookup(const char *name, gid_t *gid);
 
 #endif

@@ -5,7 +5,7 @@
 #
 # The tools' libraries (liboffline: every program's schemas; libplant: the
 # travel per microstep) come from tools/*/ fragments, read after this one,
-# so their paths are spelt out. librtloopd gives rtl_group_lookup only.
+# so their paths are spelt out.
 
 STEPPERD_SRC := $(filter-out drivers/stepper/stepperd_main.c drivers/stepper/stepperd_schema.c,\
 	$(sort $(wildcard drivers/stepper/stepperd_*.c)))
@@ -13,7 +13,7 @@ LIBSTEPPERD := $(LIB)/libstepperd.a
 LIBS += $(LIBSTEPPERD)
 
 # In link order: daemon, transport, generator, runtime, config loaders, bus.
-STEPPERD_LIBS := $(LIBSTEPPERD) $(LIBGPIOPORT) $(LIBSTEPGEN) $(LIB)/librtloopd.a \
+STEPPERD_LIBS := $(LIBSTEPPERD) $(LIBGPIOPORT) $(LIBSTEPGEN) \
 	$(LIB)/librtrun.a $(LIB)/liboffline.a $(LIB)/libcontrol.a $(LIB)/libplant.a \
 	$(LIB)/librtlschema.a $(LIB)/libcfg.a $(LIB)/libbus.a
 STEPPERD_LDLIBS := -lgpiod -linih -lsystemd -lm -lpthread

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "drivers/stepper/stepperd_config.h"
-#include "rtloop/rtloop_config.h"
+#include "rtloop/rt_group.h"
 #include "shm/bus.h"
 
 static int check(struct stepperd_config *c, char err[CFG_ERR_MAX])
@@ -54,7 +54,7 @@ static int check(struct stepperd_config *c, char err[CFG_ERR_MAX])
 		return -1;
 	}
 	c->bus_gid = (gid_t)-1;
-	if (c->off.rtl.bus.group[0] && rtl_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
+	if (c->off.rtl.bus.group[0] && rt_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
 		snprintf(err, CFG_ERR_MAX,
 			 "%s: bus.group: no group \"%s\" on this system: create it (groupadd %s) "
 			 "or change the key",

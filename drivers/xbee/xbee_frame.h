@@ -37,7 +37,8 @@ struct xb_counters {
 	uint64_t length_errors;   /* length 0 or above XB_MAX_DATA */
 	uint64_t escape_errors;   /* mode 2: 0x7D followed by a delimiter */
 	uint64_t aborted_frames;  /* mode 2: a delimiter inside a frame */
-	uint64_t bytes_discarded; /* outside any frame, or in a rejected one */
+	uint64_t bytes_discarded; /* outside any frame, or in a rejected one (mode 2:
+				   * a rejected frame's bytes counted unescaped) */
 };
 
 struct xb_frame {

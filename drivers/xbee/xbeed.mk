@@ -4,15 +4,14 @@
 #
 # The tools' libraries (liboffline for the one list of configuration
 # sections, libplant) are defined by tools/*/ fragments, read after this
-# one, so their paths are spelt out. librtloopd is linked for
-# rtl_group_lookup (bus.group), the one group resolver.
+# one, so their paths are spelt out.
 
 LIBXBEEDLINK := $(LIB)/libxbeedlink.a
 LIBS += $(LIBXBEEDLINK)
 XBEED_OBJS := $(OBJ)/drivers/xbee/xbeed_main.o $(OBJ)/drivers/xbee/xbeed_daemon.o
 # In link order: daemon, link, serial, codecs, group lookup, runtime (notify,
 # memory), the configuration list and what it names, bus.
-XBEED_LIBS := $(LIBXBEEDLINK) $(LIBSERIAL) $(LIBXBEE) $(LIBRTLOOPD) $(LIBRTRUN) \
+XBEED_LIBS := $(LIBXBEEDLINK) $(LIBSERIAL) $(LIBXBEE) $(LIBRTRUN) \
 	$(LIB)/liboffline.a $(LIBCONTROL) $(LIB)/libplant.a $(LIBRTLSCHEMA) $(LIBCFG) $(LIB)/libbus.a
 XBEED_LDLIBS := $(SERIAL_LDLIBS) -linih -lsystemd -lm
 

@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "drivers/xbee/xbeed_daemon.h"
-#include "rtloop/rtloop_config.h"
+#include "rtloop/rt_group.h"
 #include "shm/bus.h"
 #include "shm/channels.h"
 #include "tools/rigsim/offline.h"
@@ -103,7 +103,7 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	struct xbeed_opts o = { .p = &cfg.xbeed, .instance = bus->instance, .bus_gid = (gid_t)-1 };
-	if (bus->group[0] && rtl_group_lookup(bus->group, &o.bus_gid) < 0) {
+	if (bus->group[0] && rt_group_lookup(bus->group, &o.bus_gid) < 0) {
 		fprintf(stderr,
 			"xbeed: %s: bus.group: no group \"%s\" on this system: create it (groupadd "
 			"%s) or change the key\n",

@@ -17,7 +17,7 @@ static const struct cfg_key keys[] = {
 	ROW_I(api_mode, "2", "", 1, 2, "XBee API mode (AP): 1 unescaped, 2 escaped"),
 	ROW_D(no_data_s, "0.05", "s", 0.001, 60,
 	      "link_state becomes \"no data\" (the channel stale) after this long without a sample"),
-	ROW_D(heartbeat_s, "0.005", "s", 0.0001, 1,
+	ROW_D(heartbeat_s, "0.005", "s", 0.001, 1,
 	      "heartbeat refresh period of the xbee channel while no frame arrives"),
 	ROW_I(capacity, "1024", "records", 2, 1 << 20, "slots of the xbee ring (power of two)"),
 	ROW_B(refuse_degraded, "false", "exit (status 2) instead of running without locked memory"),

@@ -16,11 +16,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "rtloop/rt_group.h"
 #include "rtloop/rt_notify.h"
 #include "rtloop/rt_proc.h"
 #include "rtloop/rt_sig.h"
 #include "rtloop/rt_thread.h"
-#include "rtloop/rtloop_config.h"
 #include "shm/channels.h"
 #include "tools/rigsim/emu.h"
 #include "tools/rigsim/emu_direct.h"
@@ -160,7 +160,7 @@ static int setup(struct emu_main *m)
 	const char *inst = c->rtl.bus.instance;
 	char err[EMU_ERR_MAX > CFG_ERR_MAX ? EMU_ERR_MAX : CFG_ERR_MAX];
 	m->gid = (gid_t)-1;
-	if (c->rtl.bus.group[0] && rtl_group_lookup(c->rtl.bus.group, &m->gid) < 0) {
+	if (c->rtl.bus.group[0] && rt_group_lookup(c->rtl.bus.group, &m->gid) < 0) {
 		fprintf(stderr, "rigsim: bus.group: no group \"%s\" (create it, or leave the key empty)\n",
 			c->rtl.bus.group);
 		return 1;

@@ -22,7 +22,7 @@ EMU_SRC := tools/rigsim/emu.c tools/rigsim/emu_xbee.c tools/rigsim/emu_pty.c \
 	tools/rigsim/emu_gpio.c tools/rigsim/emu_direct.c
 LIBEMU := $(LIB)/libemu.a
 LIBS += $(LIBEMU)
-EMU_LIBS := $(LIBEMU) $(LIBRTLOOPD) $(LIBRTRUN) $(LIBXBEE) $(LIBCANOPEN) $(OFFLINE_LIBS) $(LIBBUS)
+EMU_LIBS := $(LIBEMU) $(LIBRTRUN) $(LIBXBEE) $(LIBCANOPEN) $(OFFLINE_LIBS) $(LIBBUS)
 EMU_LDLIBS := $(OFFLINE_LDLIBS) -lsystemd -lpthread
 
 $(LIBEMU): $(patsubst %.c,$(OBJ)/%.o,$(EMU_SRC))
