@@ -3,6 +3,7 @@
  */
 #include <errno.h>
 #include <grp.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "rtloop/rt_group.h"
@@ -22,4 +23,16 @@ int rt_group_lookup(const char *name, gid_t *gid)
 		return -1;
 	*gid = res->gr_gid;
 	return 0;
+}
+
+int rt_group_of_key(const char *file, const char *key, const char *name, gid_t *gid,
+		    char *err, size_t errlen)
+{
+	*gid = (gid_t)-1;
+	if (!name[0] || rt_group_lookup(name, gid) == 0)
+		return 0;
+	snprintf(err, errlen,
+		 "%s: %s: no group \"%s\" on this system: create it (groupadd %s) or change the key",
+		 file, key, name, name);
+	return -1;
 }

@@ -246,3 +246,20 @@ int rt_probe_fifo(int priority, char why[RT_ERR_MAX])
 	why[0] = '\0';
 	return 0;
 }
+
+int rt_proc_verdict(const struct rt_proc *p, const char *prog, const char *refuse_key,
+		    bool refuse, bool dma)
+{
+	if (!p->mem_locked) {
+		if (refuse) {
+			fprintf(stderr, "%s: refusing to run degraded (%s): %s\n", prog, refuse_key,
+				p->mem_why);
+			return 2;
+		}
+		fprintf(stderr, "%s: WARNING: %s (set %s = true to refuse instead)\n", prog,
+			p->mem_why, refuse_key);
+	}
+	if (dma && p->dma_why[0])
+		fprintf(stderr, "%s: WARNING: %s\n", prog, p->dma_why);
+	return 0;
+}

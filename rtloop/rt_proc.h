@@ -13,9 +13,9 @@
  *   rt_proc_release()    drops the cpu_dma_latency request
  *
  * Invariants
- *  - Nothing here prints: every outcome is reported in struct rt_proc as a
- *    flag and a sentence naming the cause and the fix, for the caller to
- *    print once.
+ *  - rt_proc_setup() prints nothing: every outcome is reported in struct
+ *    rt_proc as a flag and a sentence naming the cause and the fix;
+ *    rt_proc_verdict() prints them once, the same way for every daemon.
  *  - In sanitizer builds (ASan, TSan) memory is not locked: their shadow
  *    mappings are terabytes; the reason says so.
  */
@@ -40,6 +40,15 @@ struct rt_proc {
  * touched once so that later allocations of the non-real-time threads come
  * from resident memory. Never fails: outcomes are in *p. */
 void rt_proc_setup(struct rt_proc *p, size_t heap_reserve_bytes);
+
+/*
+ * Prints the outcome of rt_proc_setup() once, as "prog: WARNING: ..." lines
+ * (memory not locked; cpu_dma_latency not held when dma matters), and
+ * returns 2 when memory is not locked and refuse is set (the message then
+ * names the key, e.g. "stepperd.refuse_degraded"), else 0.
+ */
+int rt_proc_verdict(const struct rt_proc *p, const char *prog, const char *refuse_key,
+		    bool refuse, bool dma);
 
 /* Drops the cpu_dma_latency request (closes the descriptor). */
 void rt_proc_release(struct rt_proc *p);

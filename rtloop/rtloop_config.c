@@ -59,22 +59,10 @@ static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
 		}
 		c->window_ns[ch] = llround(w * 1e9);
 	}
-	c->socket_gid = c->bus_gid = (gid_t)-1;
-	if (c->off.rtl.rt.socket_group[0] && rt_group_lookup(c->off.rtl.rt.socket_group, &c->socket_gid) < 0) {
-		snprintf(err, CFG_ERR_MAX,
-			 "%s: rtloop.socket_group: no group \"%s\" on this system: create it "
-			 "(groupadd %s) or change the key",
-			 f, c->off.rtl.rt.socket_group, c->off.rtl.rt.socket_group);
+	if (rt_group_of_key(f, "rtloop.socket_group", c->off.rtl.rt.socket_group, &c->socket_gid, err,
+			    CFG_ERR_MAX) < 0)
 		return -1;
-	}
-	if (c->off.rtl.bus.group[0] && rt_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
-		snprintf(err, CFG_ERR_MAX,
-			 "%s: bus.group: no group \"%s\" on this system: create it (groupadd %s) "
-			 "or change the key",
-			 f, c->off.rtl.bus.group, c->off.rtl.bus.group);
-		return -1;
-	}
-	return 0;
+	return rt_group_of_key(f, "bus.group", c->off.rtl.bus.group, &c->bus_gid, err, CFG_ERR_MAX);
 }
 
 int rtl_config_load(struct rtl_config *c, const char *path, const char *const *ov, size_t nov,

@@ -100,17 +100,7 @@ static int realtime_checks(struct daemon *d)
 		return 2;
 	}
 	rt_proc_setup(&d->proc, HEAP_RESERVE);
-	if (!d->proc.mem_locked) {
-		if (p->refuse_degraded) {
-			fprintf(stderr, "rtloop: refusing to run degraded (rtloop.refuse_degraded): %s\n",
-				d->proc.mem_why);
-			return 2;
-		}
-		fprintf(stderr, "rtloop: WARNING: %s\n", d->proc.mem_why);
-	}
-	if (d->proc.dma_why[0])
-		fprintf(stderr, "rtloop: WARNING: %s\n", d->proc.dma_why);
-	return 0;
+	return rt_proc_verdict(&d->proc, "rtloop", "rtloop.refuse_degraded", p->refuse_degraded, true);
 }
 
 /* Step 4; 0 or -1 (message printed). */

@@ -153,10 +153,12 @@ int rtl_latency_run(struct rtl_config *c, const struct rtl_latency_opts *o)
 		return 2;
 	}
 	rt_proc_setup(&proc, 1u << 20);
-	if (!proc.mem_locked)
-		fprintf(stderr, "rtloop: WARNING: %s\n", proc.mem_why);
-	if (proc.dma_why[0])
-		fprintf(stderr, "rtloop: WARNING: %s\n", proc.dma_why);
+	if (rt_proc_verdict(&proc, "rtloop", "rtloop.refuse_degraded", c->off.rtl.rt.refuse_degraded,
+			    true)) {
+		rt_proc_release(&proc);
+		rtl_table_free(&tab);
+		return 2;
+	}
 
 	char inst[32];
 	snprintf(inst, sizeof inst, "lt%d", (int)getpid());

@@ -53,15 +53,7 @@ static int check(struct stepperd_config *c, char err[CFG_ERR_MAX])
 		snprintf(err, CFG_ERR_MAX, "%s: stepperd: %s", f, why);
 		return -1;
 	}
-	c->bus_gid = (gid_t)-1;
-	if (c->off.rtl.bus.group[0] && rt_group_lookup(c->off.rtl.bus.group, &c->bus_gid) < 0) {
-		snprintf(err, CFG_ERR_MAX,
-			 "%s: bus.group: no group \"%s\" on this system: create it (groupadd %s) "
-			 "or change the key",
-			 f, c->off.rtl.bus.group, c->off.rtl.bus.group);
-		return -1;
-	}
-	return 0;
+	return rt_group_of_key(f, "bus.group", c->off.rtl.bus.group, &c->bus_gid, err, CFG_ERR_MAX);
 }
 
 int stepperd_config_load(struct stepperd_config *c, const char *path, const char *const *ov,

@@ -67,18 +67,8 @@ static int realtime_checks(struct daemon *d)
 		return 2;
 	}
 	rt_proc_setup(&d->proc, HEAP_RESERVE);
-	if (!d->proc.mem_locked) {
-		if (p->refuse_degraded) {
-			fprintf(stderr,
-				"stepperd: refusing to run degraded (stepperd.refuse_degraded): %s\n",
-				d->proc.mem_why);
-			return 2;
-		}
-		fprintf(stderr, "stepperd: WARNING: %s\n", d->proc.mem_why);
-	}
-	if (d->proc.dma_why[0])
-		fprintf(stderr, "stepperd: WARNING: %s\n", d->proc.dma_why);
-	return 0;
+	return rt_proc_verdict(&d->proc, "stepperd", "stepperd.refuse_degraded", p->refuse_degraded,
+			       true);
 }
 
 /* Steps 3 and 4; 0 or -1 (message printed). */

@@ -152,17 +152,8 @@ static int lock_memory(struct xbeed *d)
 	/* xbeed waits on I/O, not on a period: the cpu_dma_latency request that
 	 * rt_proc_setup takes is rtloop's business, so it is dropped here. */
 	rt_proc_release(&d->proc);
-	if (d->proc.mem_locked)
-		return 0;
-	if (d->o->p->refuse_degraded) {
-		fprintf(stderr, "xbeed: refusing to run degraded (xbeed.refuse_degraded): %s\n",
-			d->proc.mem_why);
-		return 2;
-	}
-	fprintf(stderr, "xbeed: WARNING: %s (set xbeed.refuse_degraded = true to refuse "
-			"instead)\n",
-		d->proc.mem_why);
-	return 0;
+	return rt_proc_verdict(&d->proc, "xbeed", "xbeed.refuse_degraded", d->o->p->refuse_degraded,
+			       false);
 }
 
 /* Step 3; 0 or -1 (message printed). */

@@ -8,17 +8,16 @@
  * 1 a runtime failure; 2 a usage or configuration error, or a refusal to
  * run degraded (nothing was started).
  */
-#include <getopt.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "drivers/xbee/xbeed_daemon.h"
+#include "rtloop/rt_cli.h"
 #include "rtloop/rt_group.h"
 #include "shm/bus.h"
 #include "shm/channels.h"
 #include "tools/rigsim/offline.h"
 
-#define MAX_SETS 256
 
 static void usage(FILE *f)
 {
@@ -44,49 +43,17 @@ static struct offline_config cfg;
 
 int main(int argc, char **argv)
 {
-	enum { OPT_SET = 256, OPT_DUMP };
-	static const struct option opts[] = {
-		{ "config", required_argument, NULL, 'c' },
-		{ "set", required_argument, NULL, OPT_SET },
-		{ "dump-config", no_argument, NULL, OPT_DUMP },
-		{ "help", no_argument, NULL, 'h' },
-		{ NULL, 0, NULL, 0 },
-	};
-	const char *config = NULL, *sets[MAX_SETS];
-	size_t nsets = 0;
-	int dump = 0, c;
-	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
-		switch (c) {
-		case 'c': config = optarg; break;
-		case OPT_SET:
-			if (nsets == MAX_SETS) {
-				fprintf(stderr, "xbeed: more than %d --set options\n", MAX_SETS);
-				return 2;
-			}
-			sets[nsets++] = optarg;
-			break;
-		case OPT_DUMP: dump = 1; break;
-		case 'h': usage(stdout); return 0;
-		default: usage(stderr); return 2;
-		}
-	}
-	if (optind < argc) {
-		fprintf(stderr, "xbeed: unexpected argument \"%s\"\n", argv[optind]);
-		usage(stderr);
-		return 2;
-	}
-	if (!config && !dump) {
-		fprintf(stderr, "xbeed: -c FILE is required (the rig's configuration, e.g. "
-				"config/sim.ini)\n");
-		usage(stderr);
-		return 2;
-	}
+	struct rt_cli cli;
+	int rc = rt_cli_parse(argc, argv, "xbeed", usage, &cli);
+	if (rc >= 0)
+		return rc;
+	const char *config = cli.config;
 	char err[CFG_ERR_MAX];
-	if (offline_config_load(&cfg, config, sets, nsets, err) < 0) {
+	if (offline_config_load(&cfg, config, cli.sets, cli.nsets, err) < 0) {
 		fprintf(stderr, "xbeed: %s\n", err);
 		return 2;
 	}
-	if (dump) {
+	if (cli.dump) {
 		struct cfg_schema s[OFFLINE_NSCHEMAS];
 		size_t n = offline_schemas(&cfg, s);
 		cfg_write(stdout, s, n);
@@ -103,11 +70,8 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	struct xbeed_opts o = { .p = &cfg.xbeed, .instance = bus->instance, .bus_gid = (gid_t)-1 };
-	if (bus->group[0] && rt_group_lookup(bus->group, &o.bus_gid) < 0) {
-		fprintf(stderr,
-			"xbeed: %s: bus.group: no group \"%s\" on this system: create it (groupadd "
-			"%s) or change the key\n",
-			f, bus->group, bus->group);
+	if (rt_group_of_key(f, "bus.group", bus->group, &o.bus_gid, err, sizeof err) < 0) {
+		fprintf(stderr, "xbeed: %s\n", err);
 		return 2;
 	}
 	return xbeed_daemon_run(&o);

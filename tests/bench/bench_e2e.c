@@ -14,7 +14,9 @@
  *
  * This program also plays the other devices rtloop needs (servo, loadcell,
  * stepper channels at 1 kHz). Each sample's omega2 is distinct from its
- * neighbours so the ctl record that used it can be told. Readers poll every
+ * neighbours so the ctl record that used it can be told; each frame goes
+ * out at another phase of rtloop's 1 ms cycle (spread evenly), so the ctl
+ * figures include the wait for the next cycle as the rig would see it. Readers poll every
  * 20 us with a 1 us timer slack: that is the resolution of the xbee and ctl
  * figures. Environment: E2E_FRAMES (default 1500 per phase, at 100 Hz).
  */
@@ -78,6 +80,12 @@ static size_t frame(uint32_t i, uint8_t *wire)
 			    .data = payload, .len = DH_PAYLOAD_BYTES };
 	size_t len = xb_rx_encode(&rx, data, sizeof data);
 	return xb_frame_encode(2, XB_RX_ZIGBEE, data, len, wire, XB_MAX_WIRE);
+}
+
+/* 0 .. 1 ms, spread evenly over the frames (a Weyl sequence) */
+static int64_t phase_ns(uint32_t i)
+{
+	return (int64_t)((i * 0.6180339887498949 - (uint64_t)(i * 0.6180339887498949)) * 1e6);
 }
 
 static int write_frame(struct emu_pty *p, uint32_t i, int64_t *t_last)
@@ -294,7 +302,8 @@ static int rig(const char *xbeed, const char *rtloop, uint32_t frames, struct e2
 		;
 	int64_t t = now_ns() + FRAME_PERIOD_NS;
 	for (uint32_t i = 0; i < frames; i++, t += FRAME_PERIOD_NS) {
-		sleep_until(t);
+		/* a different phase against rtloop's 1 ms cycle for every frame */
+		sleep_until(t + phase_ns(i));
 		int64_t sent;
 		if (write_frame(&p, i, &sent) < 0)
 			goto out;

@@ -21,6 +21,7 @@
 
 #include <cmocka.h>
 
+#include "shm/channels.h"
 #include "tests/rig/rig_harness.h"
 #include "tests/testutil.h"
 
@@ -233,4 +234,22 @@ int rig_request(const char *socket_path, const char *line, char *reply, size_t c
 	reply[got] = 0;
 	close(fd);
 	return -1;
+}
+
+struct bus_writer *rig_cmd_writer(void)
+{
+	tu_cleanup_channel(rig_inst, CH_CMD);
+	struct bus_writer_opts o = { .capacity = 1024, .gid = (gid_t)-1 };
+	struct bus_writer *w = bus_writer_open(rig_inst, CH_CMD, CH_TYPE_CMD,
+					       sizeof(struct ch_cmd_rec), &o);
+	if (!w)
+		fail_msg("cmd writer: %s", bus_errmsg());
+	return w;
+}
+
+void rig_cmd(struct bus_writer *w, double feed_m_s, double omega_rad_s)
+{
+	struct ch_cmd_rec c = { .h.t_ns = bus_now_ns(), .feed_m_s = feed_m_s,
+				.omega_cmd_rad_s = omega_rad_s };
+	bus_writer_publish(w, &c, c.h.t_ns);
 }

@@ -58,6 +58,11 @@ char *rig_log(const struct rig_proc *p);
 struct bus_reader *rig_attach(const char *channel, uint32_t type, uint32_t size,
 			      enum bus_reader_start start, int timeout_ms);
 
+/* The cmd channel's writer, the test playing rtloop (registered for
+ * removal); rig_cmd() publishes one record (feed, top-drive speed). */
+struct bus_writer *rig_cmd_writer(void);
+void rig_cmd(struct bus_writer *w, double feed_m_s, double omega_rad_s);
+
 /* One request on a control socket (rtloop's): connects, sends line + "\n",
  * reads one reply line into reply (without the newline). 0, or -1 when the
  * socket cannot be reached or answers nothing within 5 s. */

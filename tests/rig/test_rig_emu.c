@@ -31,22 +31,6 @@
 
 static char link_set[256], link_path[200];
 
-static struct bus_writer *cmd_writer(void)
-{
-	tu_cleanup_channel(rig_inst, CH_CMD);
-	struct bus_writer_opts o = { .capacity = 1024, .gid = (gid_t)-1 };
-	struct bus_writer *w = bus_writer_open(rig_inst, CH_CMD, CH_TYPE_CMD,
-					       sizeof(struct ch_cmd_rec), &o);
-	assert_non_null(w);
-	return w;
-}
-
-static void send_cmd(struct bus_writer *w, double omega)
-{
-	struct ch_cmd_rec c = { .h.t_ns = bus_now_ns(), .omega_cmd_rad_s = omega };
-	bus_writer_publish(w, &c, c.h.t_ns);
-}
-
 struct rx {
 	size_t n;
 	struct dh_sample s[2048];
@@ -72,7 +56,7 @@ static void test_emulated_rig_end_to_end(void **state)
 					   BUS_FROM_HEAD, 5000);
 	struct bus_reader *sv = rig_attach(CH_SERVO, CH_TYPE_SERVO, sizeof(struct ch_servo_rec),
 					   BUS_FROM_HEAD, 5000);
-	struct bus_writer *cw = cmd_writer();
+	struct bus_writer *cw = rig_cmd_writer();
 	int fd = open(link_path, O_RDONLY | O_NOCTTY | O_NONBLOCK);
 	if (fd < 0)
 		rig_dump(&sim, 1);
@@ -86,7 +70,7 @@ static void test_emulated_rig_end_to_end(void **state)
 	uint64_t lost_total = 0;
 	int64_t t0 = bus_now_ns();
 	while (bus_now_ns() - t0 < 2000000000LL) {
-		send_cmd(cw, 10.0);
+		rig_cmd(cw, 0, 10.0);
 		uint8_t buf[512];
 		ssize_t r;
 		while ((r = read(fd, buf, sizeof buf)) > 0)

@@ -70,10 +70,7 @@ static void rig_up(struct rig *r, const char *const *sim_sets)
 	}
 	sargs[n] = NULL;
 	const char *xargs[] = { "--set", "stepperd.gpio=virtual", NULL };
-	tu_cleanup_channel(rig_inst, CH_CMD);
-	struct bus_writer_opts o = { .capacity = 1024, .gid = (gid_t)-1 };
-	r->cw = bus_writer_open(rig_inst, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), &o);
-	assert_non_null(r->cw);
+	r->cw = rig_cmd_writer();
 	rig_start(&r->p[0], "rigsim", RIGSIM_BIN, sargs);
 	r->tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), BUS_FROM_HEAD, 5000);
 	rig_start(&r->p[1], "stepperd", STEPPERD_BIN, xargs);
@@ -100,10 +97,8 @@ static void hold(struct rig *r, double feed, int ms, bool silent)
 {
 	int64_t t0 = bus_now_ns();
 	while (bus_now_ns() - t0 < (int64_t)ms * 1000000) {
-		if (!silent) {
-			struct ch_cmd_rec c = { .h.t_ns = bus_now_ns(), .feed_m_s = feed };
-			bus_writer_publish(r->cw, &c, c.h.t_ns);
-		}
+		if (!silent)
+			rig_cmd(r->cw, feed, 0);
 		tu_sleep_ms(1);
 	}
 	assert_int_equal(bus_reader_latest(r->tr, &r->t), 1);

@@ -36,24 +36,13 @@ static struct ch_truth_rec truth[MAXT];
 static struct ch_xbee_rec xb[MAXX];
 static size_t nt, nx;
 
-static struct bus_writer *cmd_writer(void)
-{
-	tu_cleanup_channel(rig_inst, CH_CMD);
-	struct bus_writer_opts o = { .capacity = 1024, .gid = (gid_t)-1 };
-	struct bus_writer *w = bus_writer_open(rig_inst, CH_CMD, CH_TYPE_CMD,
-					       sizeof(struct ch_cmd_rec), &o);
-	assert_non_null(w);
-	return w;
-}
-
 /* Runs for ms milliseconds: cmd at omega, truth and xbee records read. */
 static void run(struct bus_writer *cw, struct bus_reader *tr, struct bus_reader *xr, double omega,
 		int ms)
 {
 	int64_t t0 = bus_now_ns();
 	while (bus_now_ns() - t0 < (int64_t)ms * 1000000) {
-		struct ch_cmd_rec c = { .h.t_ns = bus_now_ns(), .omega_cmd_rad_s = omega };
-		bus_writer_publish(cw, &c, c.h.t_ns);
+		rig_cmd(cw, 0, omega);
 		uint64_t lost;
 		while (nt < MAXT && bus_reader_next(tr, &truth[nt], &lost) == 1) {
 			assert_int_equal(lost, 0);
@@ -112,7 +101,7 @@ static void rig_up(struct rig *r, const char *const *sim_sets, const char *const
 	r->tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), BUS_FROM_HEAD, 5000);
 	rig_start(&r->p[1], "xbeed", XBEED_BIN, xargs);
 	r->xr = rig_attach(CH_XBEE, CH_TYPE_XBEE, sizeof(struct ch_xbee_rec), BUS_FROM_HEAD, 5000);
-	r->cw = cmd_writer();
+	r->cw = rig_cmd_writer();
 	nt = nx = 0;
 }
 

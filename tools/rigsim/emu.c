@@ -159,19 +159,20 @@ static int setup(struct emu_main *m)
 	const struct offline_config *c = m->c;
 	const char *inst = c->rtl.bus.instance;
 	char err[EMU_ERR_MAX > CFG_ERR_MAX ? EMU_ERR_MAX : CFG_ERR_MAX];
-	m->gid = (gid_t)-1;
-	if (c->rtl.bus.group[0] && rt_group_lookup(c->rtl.bus.group, &m->gid) < 0) {
-		fprintf(stderr, "rigsim: bus.group: no group \"%s\" (create it, or leave the key empty)\n",
-			c->rtl.bus.group);
-		return 1;
+	if (rt_group_of_key("configuration", "bus.group", c->rtl.bus.group, &m->gid, err,
+			    sizeof err) < 0) {
+		fprintf(stderr, "rigsim: %s\n", err);
+		return 2;
 	}
 	if (c->emu.refuse_degraded && rt_probe_fifo(c->emu.priority, err) < 0) {
 		fprintf(stderr, "rigsim: refusing to run degraded (emulator.refuse_degraded): %s\n", err);
 		return 2;
 	}
 	rt_proc_setup(&m->proc, HEAP_RESERVE);
-	if (!m->proc.mem_locked)
-		fprintf(stderr, "rigsim: WARNING: %s\n", m->proc.mem_why);
+	int v = rt_proc_verdict(&m->proc, "rigsim", "emulator.refuse_degraded",
+				c->emu.refuse_degraded, true);
+	if (v)
+		return v;
 	m->rt = aligned_alloc(64, (sizeof *m->rt + 63) & ~(size_t)63);
 	if (!m->rt) {
 		fprintf(stderr, "rigsim: out of memory\n");
