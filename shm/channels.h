@@ -34,7 +34,7 @@
 #define CH_TYPE_SERVO BUS_TYPE(0x0002, 1)
 #define CH_TYPE_LOADCELL BUS_TYPE(0x0003, 1)
 #define CH_TYPE_STEPPER BUS_TYPE(0x0004, 1)
-#define CH_TYPE_CMD BUS_TYPE(0x0005, 1)
+#define CH_TYPE_CMD BUS_TYPE(0x0005, 2) /* v2: tare_seq */
 #define CH_TYPE_CTL BUS_TYPE(0x0006, 2) /* v2: wakeup_max_ns, rt_flags, requests */
 #define CH_TYPE_TRUTH BUS_TYPE(0x0007, 2) /* v2: the emulated devices' own counters */
 
@@ -131,7 +131,7 @@ struct ch_cmd_rec {
 	uint32_t mode;            /* enum ctl_mode */
 	uint32_t safety;          /* enum ctl_safety */
 	uint32_t cause;           /* enum ctl_cause, latched trip cause */
-	uint32_t pad0;
+	uint32_t tare_seq;        /* the operator's tare requests: loadcelld tares when it changes */
 	uint64_t cycle;           /* control cycle number */
 };
 

@@ -9,3 +9,7 @@ $(LIBCANOPEN): $(patsubst %.c,$(OBJ)/%.o,$(SERVO_CODEC_SRC))
 	@mkdir -p $(@D)
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
+
+# servod's configuration section, in the one list every program loads
+# (tools/rigsim/offline.h).
+CONFIG_SCHEMA_SRC += drivers/servo/servod_schema.c

@@ -407,7 +407,10 @@ static void test_pulse_width_and_dir_setup(void **state)
 	assert_int_equal(rig.step_dir_together, 0);
 	assert_int_equal(rig.dir_while_high, 0);
 	assert_true(mh >= 290000 && mh <= 320000);
-	assert_true(fh <= 0.01 && fl <= 0.01);
+	/* the edges carry the ticks' wake-up times: a late wake-up at a rise
+	 * shortens the measured width, not the pulse (3 ticks, test_dda); on
+	 * this shared machine up to about 1.2% of them were seen, so 3% */
+	assert_true(fh <= 0.03 && fl <= 0.03);
 	assert_true(ms >= 990000 && ms <= 1100000);
 	assert_true(fs <= 0.15); /* few DIR changes: one late tick is 5% */
 	assert_true(rig.highs[0] > 0 && rig.setups[0] > 0);

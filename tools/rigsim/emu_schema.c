@@ -10,7 +10,7 @@
 
 const uint8_t emu_frame_types[4] = { 0x90, 0x91, 0x80, 0x81 };
 static const char *const frame_types[] = { "0x90", "0x91", "0x80", "0x81", NULL };
-static const char *const directs[] = { "direct", "off", NULL };
+static const char *const directs[] = { "direct", "off", "can", NULL };
 static const char *const limit_faults[] = { "none", "stuck_hit", "stuck_clear", "bounce", NULL };
 static const char *const switches[] = { "lower", "upper", "both", NULL };
 
@@ -32,9 +32,14 @@ static const struct cfg_key keys[] = {
 	ROW_I(xbee_rssi_dbm, "-40", "dBm", -100, 0, "RSSI reported in 0x80 and 0x81 frames"),
 	ROW_D(battery_v, "3.7", "V", 0, 60, "the down-hole sensor's battery voltage"),
 	ROW_E(servo, "direct", directs,
-	      "top drive: direct (rigsim writes the servo channel and follows cmd itself) or off"),
+	      "top drive: can (a CiA 402 drive on the CAN bus for servod), direct (rigsim writes "
+	      "the servo channel and follows cmd itself) or off"),
 	ROW_E(loadcell, "direct", directs,
-	      "load cell: direct (rigsim writes the loadcell channel itself) or off"),
+	      "load cell: can (its TPDO on the CAN bus for loadcelld), direct (rigsim writes the "
+	      "loadcell channel itself) or off"),
+	ROW_S(can_hub, "/run/rtrig/can.sock", 0,
+	      "the CAN hub rigsim hosts for the can devices (servod.interface = hub:PATH); empty: "
+	      "use servod.interface as it is (a real or vcan bus)"),
 	ROW_D(cmd_stale_s, "0.05", "s", 0.001, 10,
 	      "direct top drive: cmd older than this (or absent) commands speed 0"),
 	ROW_D(limit_lower_m, "0.02", "m", -1, 1,
@@ -52,6 +57,19 @@ static const struct cfg_key keys[] = {
 	      "limit switch fault: none, stuck_hit, stuck_clear, bounce"),
 	ROW_E(limit_fault_switch, "both", switches, "the switch the fault applies to"),
 	ROW_D(bounce_s, "0.002", "s", 0, 1, "chatter time of a bouncing switch at each change"),
+	ROW_D(fault_drive_at_s, "0", "s", 0, 1e6,
+	      "the emulated drive goes to FAULT (EMCY) this long after start (0: never)"),
+	ROW_I(fault_drive_code, "0x2310", "", 1, 0xFFFF,
+	      "error code of the injected drive fault (0x2310: continuous over-current)"),
+	ROW_D(fault_heartbeat_at_s, "0", "s", 0, 1e6,
+	      "the drive falls silent (no heartbeat, no TPDO) this long after start (0: never)"),
+	ROW_D(fault_heartbeat_for_s, "0", "s", 0, 1e6, "... for this long (0: for good)"),
+	ROW_D(fault_bus_off_at_s, "0", "s", 0, 1e6,
+	      "a bus-off error frame on the bus this long after start (0: never)"),
+	ROW_D(fault_can_garbage_hz, "0", "1/s", 0, 10000,
+	      "random frames (identifiers no device uses) put on the bus per second"),
+	ROW_D(fault_loadcell_freeze_at_s, "0", "s", 0, 1e6,
+	      "the load cell repeats its last frame from this long after start (0: never)"),
 };
 
 struct cfg_schema emu_schema(struct emu_params *p)

@@ -16,7 +16,11 @@
 
 #include "rtloop/cfg.h"
 
-enum emu_device { EMU_DIRECT = 0, EMU_OFF = 1 };
+enum emu_device {
+	EMU_DIRECT = 0, /* rigsim writes the driver's channel itself (no driver) */
+	EMU_OFF = 1,    /* not emulated */
+	EMU_CAN = 2,    /* emulated on the CAN bus for the driver (servod, loadcelld) */
+};
 enum emu_limit_fault {
 	EMU_LIMIT_OK = 0,       /* switches follow the carriage */
 	EMU_LIMIT_STUCK_HIT,    /* the chosen switch reads hit whatever the carriage */
@@ -43,6 +47,7 @@ struct emu_params {
 	/* devices played directly on the bus until their wire protocols exist */
 	int servo;                /* enum emu_device */
 	int loadcell;             /* enum emu_device */
+	char can_hub[108];        /* path of the CAN hub rigsim hosts ("" : none) */
 	double cmd_stale_s;       /* direct servo: cmd older than this commands 0 */
 	/* limit switches: carriage positions where they are hit */
 	double limit_lower_m;     /* feed end: hit at or beyond */
@@ -57,6 +62,14 @@ struct emu_params {
 	int limit_fault;          /* enum emu_limit_fault */
 	int limit_fault_switch;   /* enum emu_switch */
 	double bounce_s;          /* chatter time of a bouncing switch */
+	/* CAN faults, at a time after start (0: never) */
+	double fault_drive_at_s;      /* the drive goes to FAULT (EMCY) */
+	int fault_drive_code;         /* its error code (0x603F, EMCY) */
+	double fault_heartbeat_at_s;  /* the drive stops its heartbeat (and TPDOs) */
+	double fault_heartbeat_for_s; /* ... for this long (0: for good) */
+	double fault_bus_off_at_s;    /* an error frame: bus-off */
+	double fault_can_garbage_hz;  /* random frames on the bus, per second */
+	double fault_loadcell_freeze_at_s; /* the load cell repeats its last frame */
 };
 
 /* The XBee API identifiers, in the order of the enum's choices. */

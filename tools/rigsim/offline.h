@@ -26,6 +26,8 @@
 
 #include "rtloop/cfg.h"
 #include "rtloop/ctl_params.h"
+#include "drivers/loadcell/loadcelld_schema.h"
+#include "drivers/servo/servod_schema.h"
 #include "drivers/stepper/stepperd_schema.h"
 #include "drivers/xbee/xbeed_schema.h"
 #include "rtloop/rtloop_schema.h"
@@ -46,10 +48,12 @@ struct offline_config {
 	struct rtl_sections rtl; /* [rtloop] [bus] */
 	struct xbeed_params xbeed;
 	struct stepperd_params stepperd;
+	struct servod_params servod;
+	struct loadcelld_params loadcelld;
 	struct emu_params emu;   /* [emulator] */
 };
 
-#define OFFLINE_NSCHEMAS (PLANT_NSCHEMAS + 1 + RTL_SECTIONS_NSCHEMAS + 3)
+#define OFFLINE_NSCHEMAS (PLANT_NSCHEMAS + 1 + RTL_SECTIONS_NSCHEMAS + 5)
 
 /* The schemas of every section, aimed at *c. Returns OFFLINE_NSCHEMAS. */
 size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_NSCHEMAS]);

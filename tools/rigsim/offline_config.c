@@ -15,6 +15,8 @@ size_t offline_schemas(struct offline_config *c, struct cfg_schema out[OFFLINE_N
 	n += rtl_sections_schemas(&c->rtl, out + n);
 	out[n++] = xbeed_schema(&c->xbeed);
 	out[n++] = stepperd_schema(&c->stepperd);
+	out[n++] = servod_schema(&c->servod);
+	out[n++] = loadcelld_schema(&c->loadcelld);
 	out[n++] = emu_schema(&c->emu);
 	return n;
 }
@@ -36,6 +38,10 @@ int offline_config_load(struct offline_config *c, const char *path, const char *
 		why = xbeed_params_check(&c->xbeed);
 	if (!why)
 		why = stepperd_params_check(&c->stepperd);
+	if (!why)
+		why = servod_params_check(&c->servod);
+	if (!why)
+		why = loadcelld_params_check(&c->loadcelld);
 	if (!why)
 		why = emu_params_check(&c->emu);
 	if (why) {
