@@ -1,8 +1,10 @@
 /*
- * lc_frame.c - load-cell frame decoding (see lc_frame.h).
+ * lc_frame.c - load-cell frame decoding, and the encoding the emulated load
+ * cell sends (see lc_frame.h).
  */
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "drivers/loadcell/lc_frame.h"
 
@@ -74,4 +76,38 @@ enum lc_verdict lc_decode(const struct lc_layout *l, const struct can_frame *f,
 	r->force_n = rf * l->force.si_per_count;
 	r->torque_nm = rt * l->torque.si_per_count;
 	return LC_OK;
+}
+
+/* Rounds v / lsb to the field's range; true when it had to clamp. */
+static bool put_field(const struct lc_field *fl, double v, uint8_t *d)
+{
+	double c = round(v / fl->si_per_count);
+	unsigned bits = 8u * fl->bytes;
+	double lo = fl->is_signed ? -ldexp(1.0, (int)bits - 1) : 0;
+	double hi = fl->is_signed ? ldexp(1.0, (int)bits - 1) - 1 : ldexp(1.0, (int)bits) - 1;
+	bool clipped = !(c >= lo && c <= hi);
+	if (c < lo || c != c)
+		c = lo;
+	if (c > hi)
+		c = hi;
+	uint32_t u = c < 0 ? (uint32_t)(int32_t)(int64_t)c : (uint32_t)(uint64_t)c;
+	for (unsigned i = 0; i < fl->bytes; i++) {
+		unsigned shift = 8u * (fl->big_endian ? fl->bytes - 1 - i : i);
+		d[fl->offset + i] = (uint8_t)(u >> shift);
+	}
+	return clipped;
+}
+
+void lc_encode(const struct lc_layout *l, double force_n, double torque_nm, struct can_frame *f,
+	       bool *clipped)
+{
+	memset(f, 0, sizeof *f);
+	f->can_id = l->cob_id;
+	unsigned end_f = (unsigned)l->force.offset + l->force.bytes;
+	unsigned end_t = (unsigned)l->torque.offset + l->torque.bytes;
+	f->len = (uint8_t)(end_f > end_t ? end_f : end_t);
+	bool a = put_field(&l->force, force_n, f->data);
+	bool b = put_field(&l->torque, torque_nm, f->data);
+	if (clipped)
+		*clipped = a || b;
 }

@@ -44,4 +44,10 @@ struct lc_reading {
 enum lc_verdict lc_decode(const struct lc_layout *l, const struct can_frame *f,
 			  struct lc_reading *r);
 
+/* The inverse, for the emulated load cell: a frame carrying force_n and
+ * torque_nm in the layout, each rounded to its count and clamped to its
+ * field's range (*clipped set when one was). Its length is the layout's end. */
+void lc_encode(const struct lc_layout *l, double force_n, double torque_nm, struct can_frame *f,
+	       bool *clipped);
+
 #endif

@@ -113,6 +113,48 @@ static void test_tare(void **state)
 	assert_true(o.over_range);
 }
 
+/* The emulated load cell's encoder is the decoder's inverse, to the count,
+ * in every width, signedness and byte order; out-of-range values clamp. */
+static void test_encode_round_trip(void **state)
+{
+	(void)state;
+	struct lc_layout l;
+	lc_layout_default(&l, 2);
+	struct can_frame f;
+	struct lc_reading r;
+	bool clip;
+	lc_encode(&l, 51.2346, -0.012345, &f, &clip);
+	assert_false(clip);
+	assert_int_equal(f.can_id, 0x182);
+	assert_int_equal(f.len, 8);
+	/* 51235 mN = 0x0000C823 little-endian, -12345 uN*m = 0xFFFFCFC7 */
+	const uint8_t want[8] = { 0x23, 0xC8, 0x00, 0x00, 0xC7, 0xCF, 0xFF, 0xFF };
+	assert_memory_equal(f.data, want, 8);
+	assert_int_equal(lc_decode(&l, &f, &r), LC_OK);
+	assert_int_equal(r.raw_force, 51235);
+	assert_int_equal(r.raw_torque, -12345);
+	for (int be = 0; be < 2; be++)
+		for (int sg = 0; sg < 2; sg++)
+			for (int bytes = 1; bytes <= 4; bytes++) {
+				struct lc_layout m = { .cob_id = 0x321,
+						       .force = { 0, (uint8_t)bytes, sg, be, 0.5 },
+						       .torque = { 4, (uint8_t)bytes, sg, be, 0.25 } };
+				double lim = ldexp(1.0, 8 * bytes - (sg ? 1 : 0)) - 1;
+				double fv = 0.5 * (sg ? -lim / 3 : lim / 3), tv = 0.25 * (lim / 5);
+				fv = 0.5 * round(fv / 0.5);
+				tv = 0.25 * round(tv / 0.25);
+				lc_encode(&m, fv, tv, &f, &clip);
+				assert_false(clip);
+				assert_int_equal(lc_decode(&m, &f, &r), LC_OK);
+				assert_true(fabs(r.force_n - fv) < 1e-9 && fabs(r.torque_nm - tv) < 1e-9);
+				lc_encode(&m, 1e12, -1e12, &f, &clip);
+				assert_true(clip);
+				assert_int_equal(lc_decode(&m, &f, &r), LC_OK);
+				assert_true(fabs(r.force_n - 0.5 * lim) < 1e-9);
+				assert_true(r.torque_nm <= 0.0);
+			}
+}
+
 int main(void)
 {
 	tu_filter_from_env();
@@ -120,6 +162,7 @@ int main(void)
 		cmocka_unit_test(test_default_layout),
 		cmocka_unit_test(test_other_layouts),
 		cmocka_unit_test(test_tare),
+		cmocka_unit_test(test_encode_round_trip),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
