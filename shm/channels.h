@@ -36,7 +36,7 @@
 #define CH_TYPE_STEPPER BUS_TYPE(0x0004, 1)
 #define CH_TYPE_CMD BUS_TYPE(0x0005, 2) /* v2: tare_seq */
 #define CH_TYPE_CTL BUS_TYPE(0x0006, 2) /* v2: wakeup_max_ns, rt_flags, requests */
-#define CH_TYPE_TRUTH BUS_TYPE(0x0007, 2) /* v2: the emulated devices' own counters */
+#define CH_TYPE_TRUTH BUS_TYPE(0x0007, 3) /* v3: the CAN devices */
 
 #define CH_RSSI_NONE INT32_MIN
 
@@ -198,6 +198,10 @@ struct ch_truth_rec {
 	uint64_t xbee_flushes;    /* the line was full (no reader) and its unread bytes dropped */
 	uint64_t xbee_write_errors;
 	uint64_t overruns;        /* model thread wake-ups missed (the model caught up) */
+	/* the CAN bus: the drive (enum cia402_state, enum co_nmt_state) and the load cell */
+	uint32_t drive_state, drive_nmt;
+	uint64_t can_rx, can_tx, can_tx_failed;
+	uint64_t lc_frames, can_garbage;
 };
 
 _Static_assert(sizeof(struct ch_xbee_rec) % 8 == 0, "record size");

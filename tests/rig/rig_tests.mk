@@ -27,3 +27,9 @@ TESTS += test_rig_full
 $(TESTBIN)/test_rig_full: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP)
 $(OBJ)/tests/rig/test_rig_full.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
 	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"'
+
+$(eval $(call test_prog,test_rig_scenario,tests/rig/test_rig_scenario.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_scenario
+$(TESTBIN)/test_rig_scenario: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP)
+$(OBJ)/tests/rig/test_rig_scenario.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"'

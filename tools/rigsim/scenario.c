@@ -241,3 +241,19 @@ void scn_free(struct scn *s)
 	s->ev = NULL;
 	s->n = 0;
 }
+
+int scn_request(const struct scn_event *e, char *buf, size_t n)
+{
+	int w;
+	switch (e->kind) {
+	case SCN_MODE: w = snprintf(buf, n, "mode %s", ctl_mode_name(e->mode)); break;
+	case SCN_TOP_SPEED: w = snprintf(buf, n, "set top_rad_s=%.17g", e->value); break;
+	case SCN_WOB: w = snprintf(buf, n, "set wob_n=%.17g", e->value); break;
+	case SCN_FEED: w = snprintf(buf, n, "set feed_m_s=%.17g", e->value); break;
+	case SCN_PARAM: w = snprintf(buf, n, "set %s", e->text); break;
+	case SCN_ESTOP: w = snprintf(buf, n, "estop"); break;
+	case SCN_RESET: w = snprintf(buf, n, "reset"); break;
+	default: return 0;
+	}
+	return w >= 0 && (size_t)w < n ? 1 : -1;
+}

@@ -68,4 +68,12 @@ void scn_free(struct scn *s);
 
 const char *scn_kind_name(enum scn_kind k);
 
+/*
+ * The control-socket request (rtloop's protocol, README "Control socket")
+ * that plays event e on the live rig, in SI units, into buf: returns 1, or
+ * 0 for events that are not requests (phase, end), or -1 when buf is too
+ * small.
+ */
+int scn_request(const struct scn_event *e, char *buf, size_t n);
+
 #endif
