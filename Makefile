@@ -85,6 +85,7 @@ include $(sort $(wildcard rtloop/*.mk))
 include $(sort $(wildcard drivers/*/*.mk))
 include $(sort $(wildcard tools/*/*.mk))
 include $(sort $(wildcard tests/*.mk tests/*/*.mk))
+include mk/install.mk
 
 .PHONY: all deps check tsan check-tsan run-tests bench-bus clean
 all: $(LIBS) $(BINS) $(TESTS_BUILT) $(BENCHES)

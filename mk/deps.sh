@@ -15,6 +15,8 @@ pkgs=(
 	liburing-dev          # xbeed and the CAN drivers: I/O through io_uring
 	libsystemd-dev        # sd_notify: rtloop's READY=1, STATUS= and watchdog
 	rt-tests              # cyclictest: the reference of make bench-latency
+	systemd               # systemd-analyze verify of the units (tests/install)
+	python3               # JSON checks of --json outputs in the tests
 )
 
 missing=()
