@@ -1,0 +1,7 @@
+# tests/loadcelld/loadcelld_tests.mk - loadcelld's tests: its pure part
+# (loadcelld_core, loadcelld_watch) on byte-exact frames, and the daemon
+# itself as a child process on a CAN hub the test runs (run from the top of
+# the tree: config/sim.ini).
+
+$(eval $(call test_prog,test_loadcelld_core,tests/loadcelld/test_loadcelld_core.c drivers/loadcell/loadcelld_schema.c,$(LIBLOADCELLDCORE) $(LIBLOADCELL) $(LIBCAN) $(LIBCFG),-linih -luring -lm))
+TESTS += test_loadcelld_core
