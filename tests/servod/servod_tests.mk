@@ -1,0 +1,7 @@
+# tests/servod/servod_tests.mk - the emulated drive on byte-exact frames,
+# servod's master logic against it in one process (no I/O), and servod as
+# a process on a CAN hub with the drive played by the test.
+# They run from the top of the tree (config/sim.ini).
+
+$(eval $(call test_prog,test_drive_emu,tests/servod/test_drive_emu.c,$(LIBDRIVEEMU) $(LIB)/libcanopen.a,-lm))
+TESTS += test_drive_emu
