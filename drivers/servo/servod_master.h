@@ -111,7 +111,7 @@ struct servod_master {
 	struct servod_boot_step boot[SERVOD_BOOT_MAX];
 	size_t nboot, boot_at;
 	/* the drive as seen */
-	uint8_t nmt;                   /* last heartbeat's state or SERVOD_NMT_UNKNOWN */
+	uint8_t nmt;                   /* the state in the drive's last heartbeat, or SERVOD_NMT_UNKNOWN */
 	int64_t last_hb_ns;
 	bool hb_lost;
 	uint16_t statusword;

@@ -5,3 +5,6 @@
 
 $(eval $(call test_prog,test_drive_emu,tests/servod/test_drive_emu.c,$(LIBDRIVEEMU) $(LIB)/libcanopen.a,-lm))
 TESTS += test_drive_emu
+
+$(eval $(call test_prog,test_servod_master,tests/servod/test_servod_master.c,$(LIBSERVOD) $(LIBDRIVEEMU) $(LIB)/libcanopen.a $(LIB)/libcan.a,-luring -lm))
+TESTS += test_servod_master
