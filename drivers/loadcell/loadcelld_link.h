@@ -1,0 +1,80 @@
+/*
+ * loadcelld_link.h - loadcelld's CAN port kept open: can_port with the
+ * layout's receive filter, one io_uring receive in flight, and reopening
+ * with back-off when the port cannot be opened or goes away (the hub
+ * stopped, the adapter unplugged), without the daemon exiting.
+ *
+ * Ownership: the link owns its port's descriptor and the receive slot that
+ * the kernel writes into while a receive is in flight; the caller owns the
+ * ring and hands every completion whose user data is LCD_LINK_UD_RECV or
+ * LCD_LINK_UD_POLL back to lcd_link_complete().
+ *
+ * Invariants
+ *  - At most one request (receive, or poll before a receive) in flight, and
+ *    none while the port is closed: the descriptor is closed only after its
+ *    request completed, so the kernel never writes a slot we reuse.
+ *  - Back-off doubles from LCD_LINK_BACKOFF_MIN_MS to LCD_LINK_BACKOFF_MAX_MS
+ *    between failed opens and resets once the port opens.
+ *  - Frames the filter refused are counted across reopenings (filtered).
+ */
+#ifndef RTRIG_DRIVERS_LOADCELL_LOADCELLD_LINK_H
+#define RTRIG_DRIVERS_LOADCELL_LOADCELLD_LINK_H
+
+#include <liburing.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "drivers/can/can_port.h"
+
+#define LCD_LINK_BACKOFF_MIN_MS 50
+#define LCD_LINK_BACKOFF_MAX_MS 2000
+#define LCD_LINK_UD_RECV 1u
+#define LCD_LINK_UD_POLL 2u
+
+enum lcd_link_event {
+	LCD_LINK_NONE,
+	LCD_LINK_OPENED,      /* the port is open (first time or again) */
+	LCD_LINK_OPEN_FAILED, /* an open failed (err says why) */
+	LCD_LINK_LOST,        /* the open port went away (err says why) */
+};
+
+struct lcd_link {
+	char ifname[108];
+	struct can_filter filter;
+	struct can_port port;
+	bool open;
+	unsigned inflight;      /* 0, LCD_LINK_UD_RECV or LCD_LINK_UD_POLL */
+	bool poll_next;         /* the last receive found nothing: poll first */
+	struct can_rx_slot slot;
+	int backoff_ms;
+	int64_t retry_at_ns;
+	uint64_t filtered;      /* of the ports closed before the current one */
+	uint64_t opens, losses;
+	char err[CAN_PORT_ERR_MAX];
+};
+
+void lcd_link_init(struct lcd_link *l, const char *ifname, const struct can_filter *filter);
+
+/* Opens the port if it is closed and the back-off has passed. */
+enum lcd_link_event lcd_link_service(struct lcd_link *l, int64_t now_ns);
+
+/* Queues the next request if the port is open and none is in flight.
+ * 0, or -EBUSY when the ring has no free entry. */
+int lcd_link_arm(struct lcd_link *l, struct io_uring *ring);
+
+/* One completion of ours (user data ud, result res): 1 with a frame (it
+ * passed the filter, error frames always do), 0 with none, or -1 when the
+ * port went away (closed; *ev = LCD_LINK_LOST, err set). */
+int lcd_link_complete(struct lcd_link *l, unsigned ud, int res, struct can_frame *f,
+		      int64_t *t_ns, int64_t now_ns, enum lcd_link_event *ev);
+
+/* When the next open is due (INT64_MAX while open). */
+int64_t lcd_link_retry_at(const struct lcd_link *l);
+
+/* Frames refused by the filter since start. */
+uint64_t lcd_link_filtered(const struct lcd_link *l);
+
+/* Closes the port (only with nothing in flight, or the ring torn down). */
+void lcd_link_close(struct lcd_link *l);
+
+#endif
