@@ -23,6 +23,8 @@
  *    exactly in the exit summary;
  *  - the hub gone: reported, STALE, reconnected with back-off when it is
  *    back, no exit;
+ *  - memory that cannot be locked: a warning, or exit 2 with
+ *    loadcelld.refuse_degraded before the channel exists;
  *  - SIGTERM and SIGINT: exit 0; a bad configuration: exit 2 with
  *    "loadcelld: FILE:LINE: key: problem"; a SocketCAN interface on a
  *    kernel without CAN: exit 1 with the fix.
@@ -898,6 +900,49 @@ static void test_refusals(void **state)
 	}
 }
 
+/* Without CAP_IPC_LOCK and with a finite RLIMIT_MEMLOCK (setpriv, prlimit)
+ * memory cannot be locked: a warning and a run, or with
+ * loadcelld.refuse_degraded exit 2 before the channel is created. */
+static void test_degraded(void **state)
+{
+	(void)state;
+	int st;
+	char *out = tu_run("command -v setpriv && command -v prlimit", &st);
+	free(out);
+	if (st != 0) {
+		printf("skipped: util-linux's setpriv and prlimit are needed to take the "
+		       "privilege away\n");
+		skip();
+		return;
+	}
+	char args[768];
+	const char *wrap = "setpriv --bounding-set -ipc_lock prlimit --memlock=65536";
+	snprintf(args, sizeof args,
+		 "%s timeout -s KILL 10 %s -c config/sim.ini --set bus.instance=%s --set "
+		 "loadcelld.interface=%s --set loadcelld.refuse_degraded=true 2>&1",
+		 wrap, LOADCELLD_BIN, fx.inst, fx.iface);
+	out = tu_run(args, &st);
+	assert_int_equal(st, 2);
+	assert_non_null(strstr(out, "loadcelld: refusing to run degraded "
+				    "(loadcelld.refuse_degraded): memory not locked"));
+	free(out);
+	assert_null(bus_reader_open(fx.inst, CH_LOADCELL, CH_TYPE_LOADCELL,
+				    sizeof(struct ch_loadcell_rec), BUS_FROM_HEAD));
+	assert_int_equal(errno, ENOENT);
+	snprintf(args, sizeof args,
+		 "%s timeout --preserve-status -s TERM 1 %s -c config/sim.ini --set "
+		 "bus.instance=%s --set loadcelld.interface=%s 2>&1",
+		 wrap, LOADCELLD_BIN, fx.inst, fx.iface);
+	out = tu_run(args, &st);
+	if (st != 0)
+		fprintf(stderr, "%s", out);
+	assert_int_equal(st, 0);
+	assert_non_null(strstr(out, "loadcelld: WARNING: memory not locked"));
+	assert_non_null(strstr(out, "I/O loop running"));
+	assert_non_null(strstr(out, "stopping (Terminated)"));
+	free(out);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -908,6 +953,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_garbage_and_error_frames, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_hub_gone_and_back, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_refusals, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_degraded, setup, teardown),
 	};
 	tu_filter_from_env();
 	return cmocka_run_group_tests(tests, NULL, NULL);
