@@ -10,8 +10,9 @@
  *    raw * LSB - offset (to 1e-9), WOB/TOB equal the load put on within the
  *    noise, one record per frame (sample_counter +1, none lost), receive
  *    times ordered, READY=1 only after the first frame;
- *  - a tare request by cmd tare_seq (after its baseline) and by SIGUSR1
- *    re-tares to the new offset; a noisy tare is rejected and the old
+ *  - a tare request by cmd tare_seq (after its baseline; a restarted
+ *    rtloop's first value is a new baseline) and by SIGUSR1 re-tares to
+ *    the new offset; a noisy tare is rejected and the old
  *    offset kept; over range flagged from the first frame beyond the limit,
  *    logged once per episode, cleared after;
  *  - frames stop: one STALE record within stale_s + margin, heartbeat
@@ -643,8 +644,21 @@ static void test_tare_requests_and_rejection(void **state)
 		assert_true(fabs(rec.raw_force * 1e-3 - rec.wob_n - off3) < 1e-9);
 		assert_true(rec.flags & CH_LOADCELL_TARE_REJECTED);
 	}
+	/* rtloop restarted (a new writer epoch) with tare_seq from 0: a new
+	 * baseline, not a request */
+	int tares = log_count("tare: averaging");
+	bus_writer_close(fx.cmd);
+	fx.cmd = bus_writer_open(fx.inst, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), NULL);
+	assert_non_null(fx.cmd);
+	publish_cmd(0);
+	assert_true(log_has("tare_seq 0 taken as the baseline (epoch 2)", WAIT_MS));
+	tu_sleep_ms(100);
+	assert_int_equal(log_count("tare: averaging"), tares);
+	publish_cmd(1);
+	assert_true(log_has("requested by cmd tare_seq 1", WAIT_MS));
+	wait_flags(&rec, CH_LOADCELL_TARED, CH_LOADCELL_TARING | CH_LOADCELL_TARE_REJECTED);
 	const char *sum = stop(SIGINT);
-	assert_non_null(strstr(sum, "tares 3 done 1 rejected (SIGUSR1 2)"));
+	assert_non_null(strstr(sum, "tares 4 done 1 rejected (SIGUSR1 2)"));
 }
 
 static void test_over_range(void **state)
