@@ -8,7 +8,9 @@
  * stale command, recovers from a drive fault by fault reset, detects a
  * lost heartbeat and recovers, reports an injected bus-off error frame,
  * ignores and counts garbage frames, and on SIGTERM ramps down, disables
- * the drive and exits 0; a bad configuration exits 2 with file:line.
+ * the drive and exits 0; sd_notify: STATUS while bringing the drive up,
+ * READY=1 once enabled, WATCHDOG=1 while it runs, STOPPING=1; a bad
+ * configuration exits 2 with file:line.
  * Timing is judged with generous bounds (a shared, noisy 2-core machine).
  */
 #include <errno.h>
@@ -20,6 +22,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -69,6 +73,13 @@ struct rig {
 	int64_t next_ns;
 	uint64_t send_fail;
 	bool started;
+	/* sd_notify: the test's NOTIFY_SOCKET (notify_fd -1: none) */
+	int notify_fd;
+	char notify_path[80];
+	char notes[1 << 15];
+	size_t nnotes;
+	uint64_t watchdogs;
+	bool ready_seen;
 };
 
 static struct rig R;
@@ -106,6 +117,8 @@ static void collect(struct rig *r)
 	}
 }
 
+static const char *child_notify; /* NOTIFY_SOCKET for the next child, or NULL */
+
 static pid_t spawn(const char *const *extra, int *fd)
 {
 	int p[2];
@@ -117,6 +130,17 @@ static pid_t spawn(const char *const *extra, int *fd)
 	if (pid == 0) {
 		dup2(p[1], 1);
 		dup2(p[1], 2);
+		unsetenv("NOTIFY_SOCKET");
+		unsetenv("WATCHDOG_USEC");
+		unsetenv("WATCHDOG_PID");
+		if (child_notify) { /* as systemd would, watchdog 200 ms */
+			char pid_s[32];
+			snprintf(pid_s, sizeof pid_s, "%d", (int)getpid());
+			if (setenv("NOTIFY_SOCKET", child_notify, 1) < 0 ||
+			    setenv("WATCHDOG_USEC", "200000", 1) < 0 ||
+			    setenv("WATCHDOG_PID", pid_s, 1) < 0)
+				_exit(127);
+		}
 		char *args[32];
 		static char prog[] = SERVOD_BIN;
 		size_t n = 0;
@@ -166,6 +190,22 @@ static void step(struct rig *r)
 		r->last = s;
 		r->nrec++;
 	}
+	while (r->notify_fd >= 0) {
+		char buf[1024];
+		ssize_t n = recv(r->notify_fd, buf, sizeof buf - 1, MSG_DONTWAIT);
+		if (n <= 0)
+			break;
+		buf[n] = '\0';
+		if (strstr(buf, "WATCHDOG=1"))
+			r->watchdogs++;
+		if (strstr(buf, "READY=1"))
+			r->ready_seen = true;
+		if (!strstr(buf, "WATCHDOG=1")) {
+			int k = snprintf(r->notes + r->nnotes, sizeof r->notes - r->nnotes, "%s\n", buf);
+			if (k > 0 && r->nnotes + (size_t)k < sizeof r->notes)
+				r->nnotes += (size_t)k;
+		}
+	}
 	collect(r);
 }
 
@@ -190,7 +230,13 @@ static double until_flags(struct rig *r, uint32_t mask, uint32_t want, double ti
 
 static void rig_start(struct rig *r, const char *tag, const char *const *more)
 {
+	int notify_fd = r->notify_fd;
+	char notify_path[sizeof r->notify_path];
+	memcpy(notify_path, r->notify_path, sizeof notify_path);
 	memset(r, 0, sizeof *r);
+	r->notify_fd = notify_fd;
+	memcpy(r->notify_path, notify_path, sizeof notify_path);
+	child_notify = notify_fd >= 0 ? r->notify_path : NULL;
 	r->started = true;
 	r->err_fd = -1;
 	r->exit_status = -1;
@@ -245,6 +291,12 @@ static void rig_end(struct rig *r)
 	unlink(r->hub_path);
 	bus_unlink(r->inst, CH_SERVO);
 	bus_unlink(r->inst, CH_CMD);
+	if (r->notify_fd >= 0) {
+		close(r->notify_fd);
+		unlink(r->notify_path);
+	}
+	r->notify_fd = -1;
+	child_notify = NULL;
 }
 
 /* SIGTERM, then steps until servod exits; its wait status. */
@@ -436,6 +488,42 @@ static void test_bus_off_and_garbage(void **state)
 	rig_end(r);
 }
 
+static void test_sd_notify(void **state)
+{
+	(void)state;
+	struct rig *r = &R;
+	snprintf(r->notify_path, sizeof r->notify_path, "/tmp/rtrig-servod-notify.%d", (int)getpid());
+	unlink(r->notify_path);
+	r->notify_fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+	assert_true(r->notify_fd >= 0);
+	struct sockaddr_un a = { .sun_family = AF_UNIX };
+	size_t len = strlen(r->notify_path);
+	assert_true(len < sizeof a.sun_path);
+	memcpy(a.sun_path, r->notify_path, len + 1);
+	assert_int_equal(bind(r->notify_fd, (struct sockaddr *)&a, sizeof a), 0);
+	rig_start(r, "sv4", NULL);
+	bring_up(r);
+	run_s(r, 1.0);
+	/* STATUS while bringing the drive up, READY=1 once it is operation enabled */
+	const char *ready = strstr(r->notes, "READY=1");
+	const char *bringing = strstr(r->notes, "STATUS=bringing up node 1");
+	const char *configuring = strstr(r->notes, "STATUS=node 1: configuring the drive by SDO");
+	if (!ready || !bringing || !configuring)
+		fail_msg("notifications:\n%s", r->notes);
+	assert_true(bringing < configuring && configuring < ready);
+	assert_non_null(strstr(ready, "operation enabled"));
+	assert_true(r->ready_seen);
+	fprintf(stderr, "# sd_notify: %llu WATCHDOG=1 in the first ~1 s after READY (200 ms watchdog)\n",
+		(unsigned long long)r->watchdogs);
+	assert_true(r->watchdogs >= 4);
+	uint64_t w = r->watchdogs;
+	run_s(r, 0.5);
+	assert_true(r->watchdogs >= w + 2); /* it goes on while the loop turns */
+	assert_int_equal(rig_stop(r, 10.0) >> 8, 0);
+	assert_non_null(strstr(r->notes, "STOPPING=1"));
+	rig_end(r);
+}
+
 static void test_bad_config(void **state)
 {
 	(void)state;
@@ -488,11 +576,13 @@ static int teardown(void **state)
 
 int main(void)
 {
+	R.notify_fd = -1;
 	tu_filter_from_env();
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_teardown(test_bring_up_follow_stale_and_stop, teardown),
 		cmocka_unit_test_teardown(test_fault_and_heartbeat, teardown),
 		cmocka_unit_test_teardown(test_bus_off_and_garbage, teardown),
+		cmocka_unit_test_teardown(test_sd_notify, teardown),
 		cmocka_unit_test_teardown(test_bad_config, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
