@@ -1,0 +1,75 @@
+/*
+ * rtctl_status.c - `rtctl status [--watch [S]] [--count N] [--json]`.
+ *
+ * Exit status: 0 when every channel of the rig proper (xbee, servo,
+ * loadcell, stepper, cmd, ctl) is alive, 1 otherwise (so scripts can
+ * check the rig); with --watch, 0 when interrupted or after --count.
+ * Invariant: on a terminal each refresh overwrites the last (ANSI home +
+ * clear); elsewhere refreshes are successive blocks (text separated by a
+ * blank line, JSON one object per line), never escape codes.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "tools/rtctl/rtctl_help.h"
+#include "tools/rtctl/rtctl_snap.h"
+
+int rtctl_status(const struct rtctl *x, int argc, char **argv)
+{
+	bool json = false, watch = false;
+	double every_s = 1.0;
+	long count = 0;
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--json") == 0) {
+			json = true;
+		} else if (strcmp(argv[i], "--watch") == 0) {
+			watch = true;
+			if (i + 1 < argc && argv[i + 1][0] != '-' &&
+			    rtctl_parse_seconds(argv[i + 1], &every_s) == 0)
+				i++;
+			else if (i + 1 < argc && argv[i + 1][0] != '-')
+				return rtctl_usage_error("status", "--watch: \"%s\" is not a number of "
+							 "seconds > 0", argv[i + 1]);
+		} else if (strcmp(argv[i], "--count") == 0 && i + 1 < argc) {
+			char *end;
+			count = strtol(argv[++i], &end, 10);
+			if (*end || count <= 0)
+				return rtctl_usage_error("status", "--count: expected a whole number > 0");
+		} else {
+			return rtctl_usage_error("status", "unknown argument \"%s\"", argv[i]);
+		}
+	}
+	if (count && !watch)
+		return rtctl_usage_error("status", "--count goes with --watch");
+	static struct rtctl_snap s;
+	if (!watch) {
+		rtctl_snap_take(x, &s);
+		if (json)
+			rtctl_snap_print_json(x, &s, stdout);
+		else
+			rtctl_snap_print_text(x, &s, stdout);
+		return fflush(stdout) == 0 && rtctl_snap_all_alive(&s) ? RTCTL_OK : RTCTL_FAIL;
+	}
+	rtctl_catch_signals();
+	bool tty = isatty(STDOUT_FILENO);
+	for (long n = 0; !rtctl_interrupted() && (!count || n < count); n++) {
+		if (n)
+			rtctl_sleep_s(every_s);
+		if (rtctl_interrupted())
+			break;
+		rtctl_snap_take(x, &s);
+		if (tty)
+			fputs("\033[H\033[2J", stdout);
+		else if (n && !json)
+			fputc('\n', stdout);
+		if (json)
+			rtctl_snap_print_json(x, &s, stdout);
+		else
+			rtctl_snap_print_text(x, &s, stdout);
+		if (fflush(stdout) != 0)
+			return RTCTL_FAIL; /* the reader went away */
+	}
+	return RTCTL_OK;
+}
