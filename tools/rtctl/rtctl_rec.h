@@ -1,0 +1,49 @@
+/*
+ * rtctl_rec.h - the recorder behind `rtctl record`, `run --record` and
+ * `sweep --record`: every record of the chosen channels, from the moment
+ * it starts, merged on the monotonic time base into one CSV file.
+ *
+ * Format (one header, a row per record, long and sparse): columns t_s
+ * (seconds since the recording started, CLOCK_MONOTONIC: the records' own
+ * t_ns), channel, seq, epoch, then every field of every recorded channel
+ * as CHANNEL.FIELD with its SI unit suffix; a row fills its own channel's
+ * columns and leaves the others empty. Lines starting with '#' are notes:
+ * records lost to lapping, gaps (no record for longer than the channel's
+ * staleness window), heartbeat stale/fresh, writer death and restarts
+ * (epoch), and at the end the count per channel. Notes go to stderr too.
+ *
+ * Invariants
+ *  - The caller polls often enough (every few ms): records are drained from
+ *    the rings at every poll, so only a poll late by a ring's capacity loses
+ *    records, and every loss is counted exactly and noted.
+ *  - Rows leave in time order: a record waits RTCTL_REC_HOLD_S after its
+ *    time stamp for the slower channels' records of the same moment; a
+ *    record published later than that is still written (its note says so).
+ *  - Nothing is written to the bus.
+ */
+#ifndef RTRIG_TOOLS_RTCTL_RTCTL_REC_H
+#define RTRIG_TOOLS_RTCTL_RTCTL_REC_H
+
+#include "tools/rtctl/rtctl.h"
+
+#define RTCTL_REC_HOLD_S 0.25
+#define RTCTL_REC_ALL 0u /* channel mask: every channel present */
+
+struct rtctl_rec;
+
+/* Parses "xbee,servo,..." into a mask of (1u << enum rtctl_ch). 0 with
+ * *mask, or -1 naming the bad channel on stderr. */
+int rtctl_rec_parse_channels(const char *list, unsigned *mask);
+
+/* Opens the channels and the file, writes the header. NULL after printing
+ * the reason (a chosen channel missing, the file not writable). */
+struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsigned mask);
+
+/* Drains every ring, notes losses and gaps, writes the rows that are due.
+ * 0, or -1 on a write error (printed). */
+int rtctl_rec_poll(struct rtctl_rec *r);
+
+/* Writes everything left and the counts, closes. 0, or -1 (printed). */
+int rtctl_rec_close(struct rtctl_rec *r);
+
+#endif

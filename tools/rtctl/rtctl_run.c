@@ -1,0 +1,132 @@
+/*
+ * rtctl_run.c - `rtctl run SCENARIO.scn [--record FILE.csv]
+ * [--idle-at-end]`: a scenario file (tools/rigsim/scenario.h, the same
+ * files the offline simulator plays) played on the live rig: each event's
+ * request (scn_request) sent to rtloop at its time from the start, each
+ * request and reply printed with the time it was sent.
+ *
+ * Invariants: events go out in file order, none before its time; a refused
+ * or unanswered event, or an interrupt, ends the run after `mode idle`
+ * (exit 1), so the rig is never left running a half-played experiment.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "tools/rigsim/scenario.h"
+#include "tools/rtctl/rtctl_help.h"
+#include "tools/rtctl/rtctl_rec.h"
+#include "tools/rtctl/rtctl_sock.h"
+
+#define POLL_S 0.005
+
+static double since_s(int64_t t0_ns)
+{
+	return (double)(bus_now_ns() - t0_ns) * 1e-9;
+}
+
+/* "mode idle"; true when rtloop accepted it. */
+static bool go_idle(const struct rtctl *x, int64_t t0_ns)
+{
+	static char reply[RTCTL_REPLY_MAX];
+	printf("[%8.3f] > mode idle\n", since_s(t0_ns));
+	enum rtctl_reply r = rtctl_request(x, "mode idle", reply, sizeof reply);
+	if (r != RR_UNREACHABLE)
+		printf("[%8.3f] < %s\n", since_s(t0_ns), reply);
+	return r == RR_OK;
+}
+
+static int finish(struct rtctl_rec *rec, int rc)
+{
+	if (rec && rtctl_rec_close(rec) < 0)
+		rc = RTCTL_FAIL;
+	fflush(stdout);
+	return rc;
+}
+
+int rtctl_run(const struct rtctl *x, int argc, char **argv)
+{
+	const char *path = NULL, *rec_path = NULL;
+	bool idle_at_end = false;
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--record") == 0 && i + 1 < argc)
+			rec_path = argv[++i];
+		else if (strcmp(argv[i], "--idle-at-end") == 0)
+			idle_at_end = true;
+		else if (argv[i][0] == '-' || path)
+			return rtctl_usage_error("run", "unexpected argument \"%s\"", argv[i]);
+		else
+			path = argv[i];
+	}
+	if (!path)
+		return rtctl_usage_error("run", "expected a scenario file SCENARIO.scn");
+	static struct scn s;
+	char err[SCN_ERR_MAX];
+	if (scn_load(path, &s, err) < 0) {
+		fprintf(stderr, "rtctl run: %s\n", err);
+		return RTCTL_USAGE;
+	}
+	rtctl_catch_signals();
+	struct rtctl_rec *rec = NULL;
+	if (rec_path && !(rec = rtctl_rec_open(x, rec_path, RTCTL_REC_ALL))) {
+		scn_free(&s);
+		return RTCTL_FAIL;
+	}
+	printf("rtctl run: %s: %zu events, ending at %.3f s\n", path, s.n, (double)s.end_ns * 1e-9);
+	int64_t t0 = bus_now_ns();
+	static char reply[RTCTL_REPLY_MAX];
+	int rc = RTCTL_OK;
+	size_t next = 0;
+	bool ended = false;
+	while (!ended) {
+		if (rtctl_interrupted()) {
+			fprintf(stderr, "rtctl run: interrupted at %.3f s: stopping the rig\n",
+				since_s(t0));
+			go_idle(x, t0);
+			rc = RTCTL_FAIL;
+			break;
+		}
+		for (; next < s.n && s.ev[next].t_ns <= bus_now_ns() - t0 && !ended; next++) {
+			const struct scn_event *e = &s.ev[next];
+			char line[RTCTL_LINE_MAX];
+			if (e->kind == SCN_PHASE) {
+				printf("[%8.3f] phase %s\n", since_s(t0), e->text);
+				continue;
+			}
+			if (e->kind == SCN_END) {
+				printf("[%8.3f] end\n", since_s(t0));
+				ended = true;
+				continue;
+			}
+			if (scn_request(e, line, sizeof line) != 1)
+				continue; /* not a request */
+			printf("[%8.3f] > %s\n", since_s(t0), line);
+			enum rtctl_reply r = rtctl_request(x, line, reply, sizeof reply);
+			if (r == RR_UNREACHABLE) {
+				rc = RTCTL_FAIL;
+				ended = true;
+				break;
+			}
+			printf("[%8.3f] < %s\n", since_s(t0), reply);
+			if (r == RR_ERROR) {
+				fprintf(stderr, "rtctl run: %s:%d: rtloop refused \"%s\": %s\n", path,
+					e->line, line, rtctl_reply_reason(reply));
+				go_idle(x, t0);
+				rc = RTCTL_FAIL;
+				ended = true;
+				break;
+			}
+		}
+		fflush(stdout);
+		if (rec && rtctl_rec_poll(rec) < 0) {
+			go_idle(x, t0);
+			rc = RTCTL_FAIL;
+			break;
+		}
+		if (!ended)
+			rtctl_sleep_s(POLL_S);
+	}
+	if (rc == RTCTL_OK && idle_at_end && !go_idle(x, t0))
+		rc = RTCTL_FAIL;
+	scn_free(&s);
+	return finish(rec, rc);
+}
