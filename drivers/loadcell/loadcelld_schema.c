@@ -4,6 +4,8 @@
  * are lc_layout_default()'s: a CANopen TPDO1 of two little-endian int32,
  * force in mN, torque in uN*m.
  */
+#include <stdio.h>
+
 #include "drivers/loadcell/loadcelld_schema.h"
 #include "rtloop/cfg_rows.h"
 
@@ -63,5 +65,11 @@ const char *loadcelld_params_check(const struct loadcelld_params *p)
 	struct lc_layout l;
 	loadcelld_layout(p, &l);
 	const char *why = lc_layout_check(&l);
-	return why ? why : NULL;
+	if (!why)
+		return NULL;
+	/* configuration is loaded by one thread, once: a static message is safe */
+	static char msg[256];
+	snprintf(msg, sizeof msg,
+		 "loadcelld.force_offset/force_bytes/torque_offset/torque_bytes: %s", why);
+	return msg;
 }
