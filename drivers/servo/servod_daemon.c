@@ -11,8 +11,11 @@
  *    at any time (each re-armed when its completion is handled).
  *  - A servo record is published every period, so the channel's heartbeat
  *    is never older than one period plus the loop's latency.
- *  - Send errors other than a full queue are fatal (the hub or interface
- *    is gone); a full queue is counted and reported at 1, 2, 4, ... .
+ *  - The CAN port is closed only when its receive completed with an error
+ *    (nothing of ours is in flight on it then), and reopened with back-off
+ *    (PORT_BACKOFF_MIN_MS doubling to PORT_BACKOFF_MAX_MS); frames sent
+ *    while it is closed are counted as dropped. A full send queue is
+ *    counted and reported at 1, 2, 4, ... .
  */
 #include <errno.h>
 #include <math.h>
@@ -34,6 +37,8 @@
 #define HEAP_RESERVE (256u << 10)
 #define CMD_OPEN_EVERY_NS (100 * 1000000LL)
 #define CMD_ALIVE_EVERY_NS (20 * 1000000LL)
+#define PORT_BACKOFF_MIN_MS 50
+#define PORT_BACKOFF_MAX_MS 2000
 
 enum { TAG_RECV = 1, TAG_TIMER = 2, TAG_SIGNAL = 3 };
 
@@ -54,7 +59,10 @@ struct servod {
 	struct rt_proc proc;
 	bool ready;
 	uint64_t periods, overruns, tx_full_said;
-	int send_err;              /* first fatal send error (-errno), 0 none */
+	int64_t port_retry_ns;     /* next open attempt while the port is closed */
+	int backoff_ms;
+	bool port_fail_said, send_err_said;
+	uint64_t port_losses, tx_dropped, tx_errors;
 	int stops;
 };
 
@@ -71,14 +79,23 @@ static void on_log(void *arg, const char *line)
 static void on_send(void *arg, const struct can_frame *f)
 {
 	struct servod *d = arg;
+	if (!d->port_open) {
+		d->tx_dropped++;
+		return;
+	}
 	int rc = can_port_send(&d->port, f);
 	if (rc == -EAGAIN) {
 		uint64_t n = d->port.tx_full;
 		if (!(n & (n - 1)))
 			fprintf(stderr, "servod: CAN %s: send queue full, %llu frame(s) dropped\n",
 				d->port.name, (unsigned long long)n);
-	} else if (rc < 0 && !d->send_err) {
-		d->send_err = rc;
+	} else if (rc < 0) {
+		d->tx_errors++;
+		if (!d->send_err_said)
+			fprintf(stderr, "servod: CAN %s: send: %s (the receive side reports a lost "
+					"port; sends are counted as errors meanwhile)\n",
+				d->port.name, strerror(-rc));
+		d->send_err_said = true;
 	}
 }
 
@@ -116,12 +133,6 @@ static int open_io(struct servod *d)
 		fprintf(stderr, "servod: %s\n", bus_errmsg());
 		return -1;
 	}
-	char err[CAN_PORT_ERR_MAX];
-	if (can_port_open(&d->port, p->interface, NULL, 0, err) < 0) {
-		fprintf(stderr, "servod: servod.interface: %s\n", err);
-		return -1;
-	}
-	d->port_open = true;
 	d->timerfd = timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC);
 	if (d->timerfd < 0) {
 		fprintf(stderr, "servod: timerfd_create: %s\n", strerror(errno));
@@ -146,9 +157,51 @@ static int open_io(struct servod *d)
 		return -1;
 	}
 	d->ring_open = true;
-	if (arm(d, TAG_RECV) < 0 || arm(d, TAG_TIMER) < 0 || arm(d, TAG_SIGNAL) < 0)
+	if (arm(d, TAG_TIMER) < 0 || arm(d, TAG_SIGNAL) < 0)
 		return -1;
 	return 0;
+}
+
+/* Opens the CAN port when it is closed and its back-off has passed. */
+static void port_service(struct servod *d, int64_t now)
+{
+	if (d->port_open || now < d->port_retry_ns)
+		return;
+	char err[CAN_PORT_ERR_MAX];
+	if (can_port_open(&d->port, d->o->p->interface, NULL, 0, err) < 0) {
+		if (!d->port_fail_said)
+			fprintf(stderr,
+				"servod: servod.interface: %s; retrying with back-off (%d ms doubling "
+				"to %d ms), further failures are not reported until it opens\n",
+				err, PORT_BACKOFF_MIN_MS, PORT_BACKOFF_MAX_MS);
+		d->port_fail_said = true;
+		d->port_retry_ns = now + (int64_t)d->backoff_ms * 1000000;
+		d->backoff_ms = d->backoff_ms * 2 > PORT_BACKOFF_MAX_MS ? PORT_BACKOFF_MAX_MS
+									 : d->backoff_ms * 2;
+		return;
+	}
+	d->port_open = true;
+	d->port_fail_said = d->send_err_said = false;
+	d->backoff_ms = PORT_BACKOFF_MIN_MS;
+	fprintf(stderr, "servod: CAN %s open%s\n", d->port.name,
+		d->port_losses ? " again (the drive's heartbeat decides what follows)" : "");
+	if (arm(d, TAG_RECV) < 0)
+		fprintf(stderr, "servod: io_uring: no free entry for the CAN receive\n");
+}
+
+/* The port's receive failed with rc: closed, reopened later. */
+static void port_lost(struct servod *d, int rc, int64_t now)
+{
+	fprintf(stderr, "servod: CAN %s: receive: %s%s: reconnecting with back-off (%d ms doubling "
+			"to %d ms)\n",
+		d->port.name, strerror(-rc),
+		rc == -ECONNRESET ? " (the CAN hub went away: is rigsim running?)" : "",
+		PORT_BACKOFF_MIN_MS, PORT_BACKOFF_MAX_MS);
+	can_port_close(&d->port);
+	d->port_open = false;
+	d->port_losses++;
+	d->backoff_ms = PORT_BACKOFF_MIN_MS;
+	d->port_retry_ns = now + (int64_t)d->backoff_ms * 1000000;
 }
 
 /* The cmd channel: opened when it exists, judged every period. */
@@ -199,6 +252,7 @@ static bool cmd_fresh(struct servod *d, int64_t now, double *cmd)
 static void on_period(struct servod *d)
 {
 	int64_t now = bus_now_ns();
+	port_service(d, now);
 	if (d->expirations > 1)
 		d->overruns += d->expirations - 1;
 	double cmd = 0;
@@ -267,12 +321,8 @@ static int loop(struct servod *d)
 			if (tag == TAG_RECV) {
 				rc = handle_recv(d, res);
 				if (rc < 0) {
-					fprintf(stderr, "servod: CAN %s: receive: %s%s\n", d->port.name,
-						strerror(-rc),
-						rc == -ECONNRESET ? " (the CAN hub went away: is rigsim "
-								    "running?)"
-								  : "");
-					quit = 1;
+					port_lost(d, rc, bus_now_ns());
+					continue; /* not re-armed: the port is closed */
 				}
 			} else if (tag == TAG_TIMER) {
 				if (res < 0 && res != -EINTR) {
@@ -289,14 +339,6 @@ static int loop(struct servod *d)
 				quit = 1;
 		}
 		io_uring_cq_advance(&d->ring, seen);
-		if (d->send_err && !quit) {
-			fprintf(stderr, "servod: CAN %s: send: %s%s\n", d->port.name,
-				strerror(-d->send_err),
-				d->send_err == -EPIPE || d->send_err == -ECONNRESET
-					? " (the CAN hub went away: is rigsim running?)"
-					: "");
-			quit = 1;
-		}
 		if (quit)
 			return 1;
 		if (servod_master_done(&d->m))
@@ -310,13 +352,16 @@ static void summary(const struct servod *d)
 	fprintf(stderr,
 		"servod: %llu periods (%llu timer overruns), %llu RPDOs, %llu TPDOs, %llu "
 		"heartbeats, %llu EMCYs, %llu SDO aborts, %llu fault resets, %llu error frames, "
-		"%llu frames ignored, %llu start-ups, %llu frames dropped (send queue full)\n",
+		"%llu frames ignored, %llu start-ups, %llu frames dropped (send queue full), %llu "
+		"send errors, %llu port losses, %llu frames not sent while the port was closed\n",
 		(unsigned long long)d->periods, (unsigned long long)d->overruns,
 		(unsigned long long)n->rpdos, (unsigned long long)n->tpdos,
 		(unsigned long long)n->heartbeats, (unsigned long long)n->emcys,
 		(unsigned long long)n->sdo_aborts, (unsigned long long)n->fault_resets,
 		(unsigned long long)n->error_frames, (unsigned long long)n->ignored,
-		(unsigned long long)n->startups, (unsigned long long)d->port.tx_full);
+		(unsigned long long)n->startups, (unsigned long long)d->port.tx_full,
+		(unsigned long long)d->tx_errors, (unsigned long long)d->port_losses,
+		(unsigned long long)d->tx_dropped);
 }
 
 int servod_daemon_run(const struct servod_opts *o)
@@ -326,6 +371,7 @@ int servod_daemon_run(const struct servod_opts *o)
 	d->o = o;
 	d->sigfd = d->timerfd = -1;
 	d->cmd_stale_ns = llround(o->p->cmd_stale_s * 1e9);
+	d->backoff_ms = PORT_BACKOFF_MIN_MS;
 	rt_notify_init(&d->notify, "servod");
 	d->notify.what = "I/O loop period";
 	d->sigfd = rt_sig_open("servod");
@@ -341,11 +387,12 @@ int servod_daemon_run(const struct servod_opts *o)
 	servod_master_init(&d->m, &mc, on_send, on_log, d, bus_now_ns());
 	st = open_io(d) < 0 ? 1 : 0;
 	if (st == 0) {
+		port_service(d, bus_now_ns());
 		char msg[512];
 		snprintf(msg, sizeof msg,
 			 "bringing up node %u on %.200s: waiting for its boot-up or heartbeat (period "
 			 "%g s, channel %s)",
-			 mc.node, d->port.name, o->p->period_s, bus_writer_name(d->w));
+			 mc.node, o->p->interface, o->p->period_s, bus_writer_name(d->w));
 		fprintf(stderr, "servod: %s\n", msg);
 		rt_notify_status(&d->notify, msg);
 		st = loop(d);

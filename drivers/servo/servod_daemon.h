@@ -6,7 +6,11 @@
  *      turns unlocked memory into exit 2;
  *   3. the servo channel's writer (before cmd: rtloop waits for servo);
  *   4. the CAN port (servod.interface; no filter, so frames that are not
- *      the drive's reach the master and are counted there);
+ *      the drive's reach the master and are counted there), opened and,
+ *      when it fails or goes away (the hub stopped, the adapter gone),
+ *      reopened with back-off while servod keeps running: the master's
+ *      heartbeat consumer flags the silence and the drive's next heartbeat
+ *      decides what follows (nothing, NMT start, or the whole start-up);
  *   5. one io_uring loop: the CAN receive (drained without waiting after
  *      each completion), a timerfd at servod.period_s, the signalfd;
  *      each timer expiry is one period of servod_master: the cmd channel
@@ -19,8 +23,8 @@
  *      pre-operational, bounded); a second signal leaves at once.
  *
  * Exit status: 0 stopped (the drive at rest and disabled, or never
- * enabled); 1 a runtime failure (CAN port, hub gone, bus, io_uring), the
- * stop not at rest in time, or a second signal; 2 refused to run degraded.
+ * enabled); 1 a runtime failure (bus, timer, io_uring), the stop not at
+ * rest in time, or a second signal; 2 refused to run degraded.
  */
 #ifndef RTRIG_DRIVERS_SERVO_SERVOD_DAEMON_H
 #define RTRIG_DRIVERS_SERVO_SERVOD_DAEMON_H

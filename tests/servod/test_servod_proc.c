@@ -7,7 +7,8 @@
  * operation enabled, follows the command with its ramp, ramps down on a
  * stale command, recovers from a drive fault by fault reset, detects a
  * lost heartbeat and recovers, reports an injected bus-off error frame,
- * ignores and counts garbage frames, and on SIGTERM ramps down, disables
+ * ignores and counts garbage frames, survives the hub going away and coming
+ * back (reconnecting), and on SIGTERM ramps down, disables
  * the drive and exits 0; sd_notify: STATUS while bringing the drive up,
  * READY=1 once enabled, WATCHDOG=1 while it runs, STOPPING=1; a bad
  * configuration exits 2 with file:line.
@@ -73,6 +74,7 @@ struct rig {
 	int64_t next_ns;
 	uint64_t send_fail;
 	bool started;
+	bool port_open;       /* the test's drive is on the hub */
 	/* sd_notify: the test's NOTIFY_SOCKET (notify_fd -1: none) */
 	int notify_fd;
 	char notify_path[80];
@@ -87,7 +89,7 @@ static struct rig R;
 static void drive_send(void *arg, const struct can_frame *f)
 {
 	struct rig *r = arg;
-	if (can_port_send(&r->port, f) < 0)
+	if (!r->port_open || can_port_send(&r->port, f) < 0)
 		r->send_fail++;
 }
 
@@ -173,9 +175,9 @@ static void step(struct rig *r)
 	struct can_frame f;
 	int64_t t;
 	int rc;
-	while ((rc = can_port_recv(&r->port, &f, &t)) == 1)
+	while (r->port_open && (rc = can_port_recv(&r->port, &f, &t)) == 1)
 		drive_emu_rx(&r->d, &f, now);
-	assert_true(rc == 0);
+	assert_true(!r->port_open || rc == 0);
 	drive_emu_tick(&r->d, now, drive_emu_speed_cmd(&r->d));
 	if (r->publishing) {
 		struct ch_cmd_rec c = { .h.t_ns = now, .omega_cmd_rad_s = r->cmd_rad_s };
@@ -252,6 +254,7 @@ static void rig_start(struct rig *r, const char *tag, const char *const *more)
 	assert_int_equal(pthread_create(&r->hub_th, NULL, hub_thread, NULL), 0);
 	if (can_port_open(&r->port, r->ifname, NULL, 0, err) < 0)
 		fail_msg("%s", err);
+	r->port_open = true;
 	const struct drive_emu_params dp = { .node = 1, .vel_lsb_rad_s = LSB, .heartbeat_ms = 100,
 					     .tpdo_ms = 1 };
 	drive_emu_init(&r->d, &dp, drive_send, r, bus_now_ns());
@@ -271,6 +274,27 @@ static void rig_start(struct rig *r, const char *tag, const char *const *more)
 	r->pid = spawn(argv, &r->err_fd);
 }
 
+/* The hub goes away for gap_s (every client sees its socket closed) and
+ * comes back on the same path; the test's drive reconnects at once. */
+static void rig_hub_restart(struct rig *r, double gap_s)
+{
+	atomic_store(&hub_stop, 1);
+	assert_int_equal(pthread_join(r->hub_th, NULL), 0);
+	r->hub_th = 0;
+	can_hub_close(&hub);
+	can_port_close(&r->port);
+	r->port_open = false;
+	run_s(r, gap_s);
+	char err[CAN_PORT_ERR_MAX];
+	if (can_hub_open(&hub, r->hub_path, err) < 0)
+		fail_msg("%s", err);
+	atomic_store(&hub_stop, 0);
+	assert_int_equal(pthread_create(&r->hub_th, NULL, hub_thread, NULL), 0);
+	if (can_port_open(&r->port, r->ifname, NULL, 0, err) < 0)
+		fail_msg("%s", err);
+	r->port_open = true;
+}
+
 static void rig_end(struct rig *r)
 {
 	if (!r->started)
@@ -284,10 +308,14 @@ static void rig_end(struct rig *r)
 		close(r->err_fd);
 	bus_reader_close(r->servo);
 	bus_writer_close(r->cmd_w);
-	can_port_close(&r->port);
-	atomic_store(&hub_stop, 1);
-	pthread_join(r->hub_th, NULL);
-	can_hub_close(&hub);
+	if (r->port_open)
+		can_port_close(&r->port);
+	r->port_open = false;
+	if (r->hub_th) {
+		atomic_store(&hub_stop, 1);
+		pthread_join(r->hub_th, NULL);
+		can_hub_close(&hub);
+	}
 	unlink(r->hub_path);
 	bus_unlink(r->inst, CH_SERVO);
 	bus_unlink(r->inst, CH_CMD);
@@ -445,7 +473,7 @@ static void test_fault_and_heartbeat(void **state)
 	rig_end(r);
 }
 
-static void test_bus_off_and_garbage(void **state)
+static void test_bus_off_garbage_and_hub_restart(void **state)
 {
 	(void)state;
 	struct rig *r = &R;
@@ -483,8 +511,21 @@ static void test_bus_off_and_garbage(void **state)
 	assert_true(r->last.flags & CH_SERVO_ENABLED);
 	run_s(r, 0.3);
 	assert_non_null(strstr(r->err, "512 frame(s) ignored that are not node 1's"));
+	/* the hub goes away for 1 s: servod keeps running, flags the silence,
+	 * reconnects and follows again */
+	rig_hub_restart(r, 1.0);
+	assert_true(r->last.flags & CH_SERVO_HEARTBEAT_LOST);
+	assert_true(r->exit_status < 0);
+	double back = until_flags(r, CH_SERVO_ENABLED | CH_SERVO_HEARTBEAT_LOST, CH_SERVO_ENABLED, 5.0);
+	fprintf(stderr, "# hub restarted after 1 s: servod enabled again %.3f s later\n", back);
+	assert_true(back >= 0 && back <= 3.0);
+	run_s(r, 0.5);
+	assert_float_equal(r->last.omega1_cmd_rad_s, 5.0, 1e-9);
+	assert_non_null(strstr(r->err, "the CAN hub went away"));
+	assert_non_null(strstr(r->err, "open again"));
 	assert_int_equal(rig_stop(r, 10.0) >> 8, 0);
 	assert_non_null(strstr(r->err, "1000 frames ignored"));
+	assert_non_null(strstr(r->err, "1 port losses"));
 	rig_end(r);
 }
 
@@ -581,7 +622,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_teardown(test_bring_up_follow_stale_and_stop, teardown),
 		cmocka_unit_test_teardown(test_fault_and_heartbeat, teardown),
-		cmocka_unit_test_teardown(test_bus_off_and_garbage, teardown),
+		cmocka_unit_test_teardown(test_bus_off_garbage_and_hub_restart, teardown),
 		cmocka_unit_test_teardown(test_sd_notify, teardown),
 		cmocka_unit_test_teardown(test_bad_config, teardown),
 	};
