@@ -56,6 +56,10 @@ size_t servod_boot_list(unsigned node, uint16_t heartbeat_ms, uint16_t tpdo_ms,
 	put(out, &n, CIA402_OBJ_MODE, 0, 1, CIA402_MODE_PROFILE_VELOCITY,
 	    "modes of operation: profile velocity (0x6060 = 3)");
 	out[n++] = (struct servod_boot_step){
+		.sdo = { .kind = CO_SDO_UPLOAD_REQ, .index = CIA402_OBJ_ERROR_CODE },
+		.what = "error code (0x603F)",
+	};
+	out[n++] = (struct servod_boot_step){
 		.sdo = { .kind = CO_SDO_UPLOAD_REQ, .index = CIA402_OBJ_STATUSWORD },
 		.what = "statusword (0x6041)",
 	};

@@ -8,6 +8,7 @@
  *               0x1A00.2 = 0x606C (32), 0x1A00.0 = 2, 0x1800.2 = 255,
  *               0x1800.5 = tpdo_ms, 0x1800.1 valid
  *   0x60FF = 0  (no speed left over from a previous run), 0x6060 = 3
+ *   0x603F      error code uploaded (a drive found in fault says why)
  *   0x6041      statusword uploaded (the 402 state before the PDOs run)
  *
  * Invariant: the RPDO1 / TPDO1 mappings listed here are the ones servod

@@ -13,6 +13,8 @@
 #define BACKOFF_NS 1000000000LL
 #define BOOT_WAIT_MIN_NS 1000000000LL
 #define SHUTDOWN_WAIT_NS 500000000LL
+/* a heartbeat sent before the drive had our NMT start can arrive this late */
+#define START_GRACE_NS 20000000LL
 
 static void say(struct servod_master *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void say(struct servod_master *m, const char *fmt, ...)
@@ -157,6 +159,8 @@ static void config_result(struct servod_master *m, enum servod_sdo_result r, uin
 		backoff(m, now_ns);
 		return;
 	}
+	if (st->sdo.kind == CO_SDO_UPLOAD_REQ && st->sdo.index == CIA402_OBJ_ERROR_CODE)
+		m->error_code = (uint16_t)v;
 	if (st->sdo.kind == CO_SDO_UPLOAD_REQ && st->sdo.index == CIA402_OBJ_STATUSWORD)
 		set_state(m, (uint16_t)v, now_ns);
 	if (++m->boot_at < m->nboot) {
@@ -164,6 +168,7 @@ static void config_result(struct servod_master *m, enum servod_sdo_result r, uin
 		return;
 	}
 	nmt(m, CO_NMT_START);
+	m->start_ns = now_ns;
 	m->phase = SERVOD_RUN;
 	m->last_hb_ns = now_ns; /* the heartbeat period was just set: a grace of one timeout */
 	m->out_rad_s = 0;
@@ -201,11 +206,13 @@ static void on_heartbeat(struct servod_master *m, enum co_nmt_state st, int64_t 
 			m->state = CIA402_UNKNOWN;
 			m->last_tpdo_ns = 0;
 			begin_config(m, now_ns);
-		} else if (m->phase == SERVOD_RUN && st != CO_STATE_OPERATIONAL) {
+		} else if (m->phase == SERVOD_RUN && st != CO_STATE_OPERATIONAL &&
+			   now_ns - m->start_ns >= START_GRACE_NS) {
 			if (was != (uint8_t)st)
 				say(m, "node %u left operational (NMT %s): NMT start", m->c.node,
 				    co_nmt_state_name(st));
 			nmt(m, CO_NMT_START);
+			m->start_ns = now_ns;
 		}
 		break;
 	case SERVOD_STOPPING:

@@ -30,7 +30,8 @@
  *              in fault (flagged, logged: a fault that keeps coming back
  *              needs a person). A heartbeat in boot-up (the drive rebooted)
  *              re-runs the start-up; one in pre-operational or stopped is
- *              answered with NMT start.
+ *              answered with NMT start (except within 20 ms of the last
+ *              NMT start: it was sent before the drive had it).
  *   STOPPING   (servod_master_stop) the command ramps to 0 at
  *              stale_ramp_rad_s2; at rest (|omega1| <= SERVOD_REST_RAD_S) the
  *              shutdown controlword until the drive shows ready to switch on
@@ -135,6 +136,7 @@ struct servod_master {
 	int64_t stop_deadline_ns, shutdown_ns;
 	bool enabled_once;             /* reached OPERATION_ENABLED at least once */
 	int64_t last_period_ns;        /* 0: no period yet */
+	int64_t start_ns;              /* the last NMT start sent */
 	struct servod_master_counts n;
 };
 

@@ -380,6 +380,35 @@ static void test_drive_reboots(void **state)
 	run_ms(s, 150);
 	assert_int_equal(s->d.nmt, CO_STATE_OPERATIONAL);
 	assert_non_null(strstr(s->log, "left operational"));
+	/* a pre-operational heartbeat within 20 ms of the NMT start was sent
+	 * before the drive had it: no second start */
+	uint64_t starts = s->nmt_cmds[CO_NMT_START];
+	struct can_frame hb;
+	co_heartbeat_encode(&hb, NODE, CO_STATE_PREOP);
+	servod_master_rx(&s->m, &hb, s->m.start_ns + 19 * MS);
+	assert_int_equal(s->nmt_cmds[CO_NMT_START], starts);
+	servod_master_rx(&s->m, &hb, s->m.start_ns + 21 * MS);
+	assert_int_equal(s->nmt_cmds[CO_NMT_START], starts + 1);
+	s->nd = 0;
+}
+
+static void test_drive_found_in_fault(void **state)
+{
+	(void)state;
+	struct sim *s = &S;
+	sim_start(s, false);
+	drive_boot(s);
+	drive_emu_fault(&s->d, 0x7500, s->now); /* before servod heard anything */
+	s->nm = 0; /* boot-up and EMCY missed: the next heartbeat (50 ms) finds it */
+	run_ms(s, 55);
+	assert_int_equal(s->m.phase, SERVOD_RUN);
+	assert_int_equal(s->rec.emcy_count, 0);
+	assert_int_equal(s->rec.error_code, 0x7500); /* 0x603F read at start-up */
+	assert_true(s->rec.flags & CH_SERVO_FAULT);
+	assert_non_null(strstr(s->log, "error code 0x7500: additional modules"));
+	int ms = until_enabled(s, 2000);
+	assert_true(ms >= 490 && ms <= 505); /* fault_reset_s after the start-up (5 ms ago) */
+	assert_int_equal(s->cw_rises, 1);
 }
 
 static void test_sdo_abort_and_timeout(void **state)
@@ -553,6 +582,7 @@ int main(void)
 		cmocka_unit_test(test_reset_that_does_not_clear),
 		cmocka_unit_test(test_heartbeat_lost_and_back),
 		cmocka_unit_test(test_drive_reboots),
+		cmocka_unit_test(test_drive_found_in_fault),
 		cmocka_unit_test(test_sdo_abort_and_timeout),
 		cmocka_unit_test(test_no_drive_then_one),
 		cmocka_unit_test(test_bus_off_and_garbage),
