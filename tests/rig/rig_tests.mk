@@ -33,3 +33,9 @@ TESTS += test_rig_scenario
 $(TESTBIN)/test_rig_scenario: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP)
 $(OBJ)/tests/rig/test_rig_scenario.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
 	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"'
+
+$(eval $(call test_prog,test_rig_can,tests/rig/test_rig_can.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_can
+$(TESTBIN)/test_rig_can: | $(RIGSIM) $(SERVOD) $(LOADCELLD) $(STEPPERD)
+$(OBJ)/tests/rig/test_rig_can.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSERVOD_BIN='"$(SERVOD)"' \
+	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DSTEPPERD_BIN='"$(STEPPERD)"'

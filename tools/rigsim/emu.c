@@ -23,6 +23,7 @@
 #include "rtloop/rt_thread.h"
 #include "shm/channels.h"
 #include "tools/rigsim/emu.h"
+#include "tools/rigsim/emu_can.h"
 #include "tools/rigsim/emu_direct.h"
 #include "tools/rigsim/emu_gpio.h"
 #include "tools/rigsim/emu_pty.h"
@@ -40,6 +41,8 @@ struct emu_rt {
 	struct emu_pty pty;
 	struct emu_gpio gpio;
 	struct emu_direct direct;
+	struct emu_can can;
+	bool drive_can;              /* the top drive is the CAN one */
 	struct bus_writer *truth_w;
 	int64_t period_ns;
 	int64_t last_wake_ns;
@@ -117,6 +120,13 @@ static void publish_truth(struct emu_rt *e, int64_t now_ns)
 		.xbee_flushes = e->flushes,
 		.xbee_write_errors = e->write_errors,
 		.overruns = e->last_overruns,
+		.drive_state = e->can.drive_on ? (uint32_t)e->can.drive.state : 0,
+		.drive_nmt = e->can.drive_on ? (uint32_t)e->can.drive.nmt : 0,
+		.can_rx = e->can.n.rx,
+		.can_tx = e->can.n.tx,
+		.can_tx_failed = e->can.n.tx_failed,
+		.lc_frames = e->can.n.lc_frames,
+		.can_garbage = e->can.n.garbage,
 	};
 	bus_writer_publish(e->truth_w, &r, now_ns);
 }
@@ -130,11 +140,14 @@ static void cycle(void *arg, const struct rt_tick *tick)
 	uint64_t steps = 1 + (missed < EMU_CATCH_UP - 1 ? missed : EMU_CATCH_UP - 1);
 	e->catch_up_steps += steps - 1;
 	emu_gpio_edges(&e->gpio);
+	emu_can_rx(&e->can, now);
 	e->in.carriage_steps = e->gpio.steps;
-	e->in.omega1_cmd_rad_s = emu_direct_cmd(&e->direct, now);
+	e->in.omega1_cmd_rad_s = e->drive_can ? emu_can_speed_cmd(&e->can)
+					      : emu_direct_cmd(&e->direct, now);
 	for (uint64_t i = 0; i < steps; i++) {
 		plant_step(&e->plant, &e->in, &e->out);
 		emu_direct_publish(&e->direct, &e->out, now);
+		emu_can_tick(&e->can, now, &e->out);
 		if (e->out.gyro_fresh)
 			emu_xbee_sample(&e->xbee, e->out.gyro.omega2_rad_s, e->out.gyro.domega2_rad_s2);
 	}
@@ -158,7 +171,7 @@ static int setup(struct emu_main *m)
 {
 	const struct offline_config *c = m->c;
 	const char *inst = c->rtl.bus.instance;
-	char err[EMU_ERR_MAX > CFG_ERR_MAX ? EMU_ERR_MAX : CFG_ERR_MAX];
+	char err[EMU_CAN_ERR_MAX > CFG_ERR_MAX ? EMU_CAN_ERR_MAX : CFG_ERR_MAX];
 	if (rt_group_of_key("configuration", "bus.group", c->rtl.bus.group, &m->gid, err,
 			    sizeof err) < 0) {
 		fprintf(stderr, "rigsim: %s\n", err);
@@ -198,10 +211,12 @@ static int setup(struct emu_main *m)
 	if (emu_gpio_open(&e->gpio, inst, m->gid, &c->emu, c->stepperd.enable_active_low,
 			  c->stepperd.dir_feed_high, err) < 0 ||
 	    emu_direct_open(&e->direct, inst, m->gid, &c->emu, err) < 0 ||
-	    emu_pty_open(&e->pty, c->emu.xbee_link, err) < 0) {
+	    emu_pty_open(&e->pty, c->emu.xbee_link, err) < 0 ||
+	    emu_can_open(&e->can, c, rt_now_ns(), err) < 0) {
 		fprintf(stderr, "rigsim: %s\n", err);
 		return 1;
 	}
+	e->drive_can = c->emu.servo == EMU_CAN;
 	return 0;
 }
 
@@ -303,6 +318,20 @@ static void report(const struct emu_main *m)
 		e->write_errors ? strerror(e->last_write_errno) : "", (long long)e->gpio.steps,
 		(unsigned long long)e->gpio.edges, (unsigned long long)e->gpio.disabled_edges,
 		(unsigned long long)e->gpio.lost, (unsigned long long)e->last_overruns);
+	if (e->can.port_open)
+		fprintf(stderr,
+			"rigsim: CAN: %llu frames received, %llu sent (%llu failed%s%s), %llu load-cell "
+			"frames, %llu garbage; drive %s, NMT %s, %llu SDO requests (%llu aborted), "
+			"%llu RPDOs\n",
+			(unsigned long long)e->can.n.rx, (unsigned long long)e->can.n.tx,
+			(unsigned long long)e->can.n.tx_failed, e->can.n.tx_failed ? ", last: " : "",
+			e->can.n.tx_failed ? strerror(e->can.n.last_tx_errno) : "",
+			(unsigned long long)e->can.n.lc_frames, (unsigned long long)e->can.n.garbage,
+			e->can.drive_on ? cia402_state_name(e->can.drive.state) : "off",
+			e->can.drive_on ? co_nmt_state_name(e->can.drive.nmt) : "off",
+			(unsigned long long)e->can.drive.n.sdo_requests,
+			(unsigned long long)e->can.drive.n.sdo_aborts,
+			(unsigned long long)e->can.drive.n.rpdos);
 }
 
 static void teardown(struct emu_main *m)
@@ -315,6 +344,7 @@ static void teardown(struct emu_main *m)
 		emu_pty_close(&m->rt->pty);
 		emu_gpio_close(&m->rt->gpio);
 		emu_direct_close(&m->rt->direct);
+		emu_can_close(&m->rt->can);
 		bus_writer_close(m->rt->truth_w);
 		free(m->rt);
 	}

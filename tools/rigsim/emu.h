@@ -8,23 +8,28 @@
  *   - the lead screw: the virtual GPIO chip (emu_gpio.h): STEP/DIR/ENABLE
  *     edges from stepperd counted into the carriage, limit switches driven
  *     from the carriage position;
- *   - the top drive and the load cell, for now directly on the bus
- *     (emu_direct.h);
+ *   - the top drive (a CiA 402 drive) and the load cell on the CAN bus for
+ *     servod and loadcelld, on the hub rigsim hosts (emu_can.h), or
+ *     directly on the bus for runs without those drivers (emu_direct.h);
  * and publishing the model's ground truth on the `truth` channel, one
  * record per model step.
  *
  * One model period, on the real-time thread:
- *   1. the STEP edges since the last period move the carriage
- *   2. the top drive's command (cmd, through the direct top drive)
+ *   1. the STEP edges since the last period move the carriage; the CAN
+ *      frames waiting go to the emulated drive
+ *   2. the top drive's command (the CAN drive's speed demand, or cmd
+ *      through the direct top drive)
  *   3. the plant steps (one step per period; after missed wake-ups, as many
  *      as were missed, up to EMU_CATCH_UP, so model time keeps to wall time)
- *   4. the direct devices publish their fresh samples; a fresh gyro sample
- *      becomes a frame queued on the sensor's line
+ *   4. the direct devices publish their fresh samples, the CAN drive its
+ *      heartbeat and TPDO, the CAN load cell its frame, the CAN faults
+ *      due happen; a fresh gyro sample becomes a frame queued on the
+ *      sensor's line
  *   5. the line carries the bytes its baud rate allows (non-blocking write)
  *   6. the limit switches follow the carriage; the truth record
  * Invariants: the period allocates nothing and makes no system call but the
- * pty's non-blocking write(2) (the emulated device's wire) and the runtime's
- * clock calls. Everything that can block (attaching readers to channels
+ * emulated devices' wires (the pty's non-blocking write(2), the CAN port's
+ * non-blocking recvmsg/send) and the runtime's clock calls. Everything that can block (attaching readers to channels
  * that other processes create, signals, sd_notify) is the main thread's.
  *
  * Exit status: 0 after SIGTERM/SIGINT or emulator.duration_s, 1 when the

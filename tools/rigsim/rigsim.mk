@@ -19,11 +19,12 @@ $(LIBOFFLINE): $(patsubst %.c,$(OBJ)/%.o,$(RIGSIM_SRC))
 	$(Q)$(AR) rcs $@ $^
 
 EMU_SRC := tools/rigsim/emu.c tools/rigsim/emu_xbee.c tools/rigsim/emu_pty.c \
-	tools/rigsim/emu_gpio.c tools/rigsim/emu_direct.c
+	tools/rigsim/emu_gpio.c tools/rigsim/emu_direct.c tools/rigsim/emu_can.c
 LIBEMU := $(LIB)/libemu.a
 LIBS += $(LIBEMU)
-EMU_LIBS := $(LIBEMU) $(LIBRTRUN) $(LIBXBEE) $(LIBCANOPEN) $(OFFLINE_LIBS) $(LIBBUS)
-EMU_LDLIBS := $(OFFLINE_LDLIBS) -lsystemd -lpthread
+EMU_LIBS := $(LIBEMU) $(LIBDRIVEEMU) $(LIBRTRUN) $(LIBXBEE) $(LIBCAN) $(LIBCANOPEN) $(LIBLOADCELL) \
+	$(OFFLINE_LIBS) $(LIBBUS)
+EMU_LDLIBS := $(OFFLINE_LDLIBS) $(CAN_LDLIBS) -lsystemd -lpthread
 
 $(LIBEMU): $(patsubst %.c,$(OBJ)/%.o,$(EMU_SRC))
 	@mkdir -p $(@D)
