@@ -5,7 +5,7 @@
  * drive's demand), and rtloop's cmd channel published here, on a private
  * bus instance. servod brings the drive from switch-on-disabled to
  * operation enabled, follows the command with its ramp, ramps down on a
- * stale command, recovers from a drive fault by fault reset, detects a
+ * stale command and on a dead cmd writer (and follows its restart), recovers from a drive fault by fault reset, detects a
  * lost heartbeat and recovers, reports an injected bus-off error frame,
  * ignores and counts garbage frames, survives the hub going away and coming
  * back (reconnecting), and on SIGTERM ramps down, disables
@@ -463,11 +463,43 @@ static void test_fault_and_heartbeat(void **state)
 	const struct drive_emu_params dp = r->d.p; /* init clears the struct it is read from */
 	drive_emu_init(&r->d, &dp, drive_send, r, bus_now_ns());
 	assert_int_equal(r->d.state, CIA402_SWITCH_ON_DISABLED);
-	t = until_flags(r, CH_SERVO_ENABLED, CH_SERVO_ENABLED, 5.0);
-	assert_true(t >= 0);
+	/* records published before servod saw the boot-up still say enabled:
+	 * wait for it to say so, then for the drive enabled again */
+	int64_t t1 = bus_now_ns();
+	while (!strstr(r->err, "booted again") && bus_now_ns() - t1 < 2 * 1000 * MS)
+		step(r);
 	assert_non_null(strstr(r->err, "booted again"));
+	t = -1;
+	while (bus_now_ns() - t1 < 5 * 1000 * MS && t < 0) {
+		step(r);
+		if (r->d.state == CIA402_OPERATION_ENABLED && (r->last.flags & CH_SERVO_ENABLED))
+			t = (double)(bus_now_ns() - t1) * 1e-9;
+	}
+	fprintf(stderr, "# reboot: configured and enabled again %.3f s after the boot-up\n", t);
+	assert_true(t >= 0 && t <= 2.0);
 	assert_int_equal(r->d.heartbeat_ms, 100);
 	assert_int_equal(r->d.mode, CIA402_MODE_PROFILE_VELOCITY);
+	run_s(r, 0.5);
+	assert_float_equal(r->last.omega1_cmd_rad_s, 5.0, 1e-9);
+
+	/* rtloop dies (its lock goes) and restarts on the same segment */
+	bus_writer_close(r->cmd_w);
+	r->cmd_w = NULL;
+	r->publishing = false;
+	t = until_flags(r, CH_SERVO_CMD_STALE, CH_SERVO_CMD_STALE, 2.0);
+	assert_true(t >= 0 && t <= 0.5);
+	run_s(r, 0.2);
+	assert_non_null(strstr(r->err, "cmd writer (rtloop) is dead"));
+	assert_true(r->last.omega1_cmd_rad_s < 5.0);
+	struct bus_writer_opts wo = { .capacity = 1024, .gid = (gid_t)-1 };
+	r->cmd_w = bus_writer_open(r->inst, CH_CMD, CH_TYPE_CMD, sizeof(struct ch_cmd_rec), &wo);
+	assert_non_null(r->cmd_w);
+	r->publishing = true;
+	t = until_flags(r, CH_SERVO_CMD_STALE, 0, 2.0);
+	assert_true(t >= 0 && t <= 0.5);
+	run_s(r, 0.5);
+	assert_float_equal(r->last.omega1_cmd_rad_s, 5.0, 1e-9);
+	assert_non_null(strstr(r->err, "cmd writer alive again"));
 	int st = rig_stop(r, 10.0);
 	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
 	rig_end(r);
