@@ -7,8 +7,9 @@
  * enter the master only from handle_recv(), periods only from on_period().
  *
  * Invariants
- *  - Exactly one receive, one timer read and one signal poll are in flight
- *    at any time (each re-armed when its completion is handled).
+ *  - One timer read and one signal poll are in flight at any time, and one
+ *    receive while the CAN port is open (each re-armed when its completion
+ *    is handled; a failed receive is not re-armed: the port is closed).
  *  - A servo record is published every period, so the channel's heartbeat
  *    is never older than one period plus the loop's latency.
  *  - The CAN port is closed only when its receive completed with an error
