@@ -23,6 +23,7 @@
 #include <poll.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/timerfd.h>
 #include <unistd.h>
 
@@ -98,6 +99,30 @@ static void on_send(void *arg, const struct can_frame *f)
 				d->port.name, strerror(-rc));
 		d->send_err_said = true;
 	}
+}
+
+/* A SocketCAN interface on a kernel without CAN sockets never opens: exit 1
+ * at once with the fix, rather than retrying for ever. 0, or 1. */
+static int check_kernel_can(const char *ifname)
+{
+	if (!strncmp(ifname, CAN_HUB_PREFIX, strlen(CAN_HUB_PREFIX)))
+		return 0;
+	int fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+	if (fd < 0) {
+		if (errno != EAFNOSUPPORT)
+			return 0; /* something else: the port's open says it, and retries */
+		fprintf(stderr,
+			"servod: servod.interface = %s: this kernel has no CAN sockets (%s): load "
+			"the can and can_raw modules for a real adapter, or for the emulated rig "
+			"set servod.interface = hub:PATH (rigsim's hub)\n",
+			ifname, strerror(errno));
+		return 1;
+	}
+	if (close(fd) < 0) {
+		fprintf(stderr, "servod: closing the probe CAN socket: %s\n", strerror(errno));
+		return 1;
+	}
+	return 0;
 }
 
 /* Step 2; 0, or the exit status. */
@@ -375,6 +400,8 @@ int servod_daemon_run(const struct servod_opts *o)
 	d->backoff_ms = PORT_BACKOFF_MIN_MS;
 	rt_notify_init(&d->notify, "servod");
 	d->notify.what = "I/O loop period";
+	if (check_kernel_can(o->p->interface))
+		return 1;
 	d->sigfd = rt_sig_open("servod");
 	if (d->sigfd < 0)
 		return 1;

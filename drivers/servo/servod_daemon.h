@@ -23,8 +23,9 @@
  *      pre-operational, bounded); a second signal leaves at once.
  *
  * Exit status: 0 stopped (the drive at rest and disabled, or never
- * enabled); 1 a runtime failure (bus, timer, io_uring), the stop not at
- * rest in time, or a second signal; 2 refused to run degraded.
+ * enabled); 1 a runtime failure (bus, timer, io_uring, a SocketCAN
+ * interface on a kernel without CAN sockets), the stop not at rest in
+ * time, or a second signal; 2 refused to run degraded.
  */
 #ifndef RTRIG_DRIVERS_SERVO_SERVOD_DAEMON_H
 #define RTRIG_DRIVERS_SERVO_SERVOD_DAEMON_H

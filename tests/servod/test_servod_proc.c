@@ -29,6 +29,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <linux/can/raw.h>
+
 #include "drivers/can/can_error.h"
 #include "drivers/can/can_hub.h"
 #include "drivers/can/can_port.h"
@@ -647,6 +649,34 @@ static int teardown(void **state)
 	return 0;
 }
 
+/* A SocketCAN interface where the kernel has no CAN: exit 1 with the fix
+ * (where it has CAN, the interface would be opened: skipped, said why). */
+static void test_kernel_without_can(void **state)
+{
+	(void)state;
+	int probe = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+	if (probe >= 0) {
+		close(probe);
+		fprintf(stderr, "# skipped: this kernel has CAN sockets (servod would open can0)\n");
+		skip();
+	}
+	assert_int_equal(errno, EAFNOSUPPORT);
+	char set_inst[64];
+	snprintf(set_inst, sizeof set_inst, "bus.instance=%s", tu_instance("sv5"));
+	const char *argv[] = { "-c", "config/sim.ini", "--set", set_inst, "--set",
+			       "servod.interface=can0", NULL };
+	int fd;
+	pid_t pid = spawn(argv, &fd);
+	int st = tu_wait_child(pid, 10000);
+	char out[4096];
+	ssize_t n = read(fd, out, sizeof out - 1);
+	out[n > 0 ? n : 0] = '\0';
+	close(fd);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+	assert_non_null(strstr(out, "this kernel has no CAN sockets"));
+	assert_non_null(strstr(out, "servod.interface = hub:PATH"));
+}
+
 int main(void)
 {
 	R.notify_fd = -1;
@@ -657,6 +687,7 @@ int main(void)
 		cmocka_unit_test_teardown(test_bus_off_garbage_and_hub_restart, teardown),
 		cmocka_unit_test_teardown(test_sd_notify, teardown),
 		cmocka_unit_test_teardown(test_bad_config, teardown),
+		cmocka_unit_test_teardown(test_kernel_without_can, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
