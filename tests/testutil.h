@@ -43,6 +43,11 @@ void tu_filter_from_env(void);
  * wait status, or -1 on timeout (after the kill). */
 int tu_wait_child(pid_t pid, int timeout_ms);
 
+/* In a forked child that will exec a daemon: the child gets SIGKILL when
+ * the test process dies, even killed by a signal (no atexit runs then), so
+ * no daemon outlives its test. Exits 127 if the parent is already gone. */
+void tu_die_with_parent(pid_t parent);
+
 /* Sleeps for ms milliseconds (restarting on signals). */
 void tu_sleep_ms(long ms);
 

@@ -357,6 +357,7 @@ static pid_t spawn(const char *const *extra)
 	pid_t pid = fork();
 	assert_true(pid >= 0);
 	if (pid == 0) {
+		tu_die_with_parent(getppid());
 		int fd = open(fx.log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
 		if (fd < 0 || dup2(fd, 2) < 0)
 			_exit(127);
@@ -883,6 +884,7 @@ static void test_refusals(void **state)
 	pid_t pid = fork();
 	assert_true(pid >= 0);
 	if (pid == 0) {
+		tu_die_with_parent(getppid());
 		int fd = open(fx.log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
 		if (fd < 0 || dup2(fd, 2) < 0)
 			_exit(127);

@@ -27,6 +27,7 @@
 
 const char *rig_inst;
 char rig_dir[128];
+struct rig_paths rig_paths;
 
 #define MAX_CHILDREN 16
 static pid_t children[MAX_CHILDREN];
@@ -61,6 +62,9 @@ void rig_setup(const char *tag)
 	snprintf(rig_dir, sizeof rig_dir, "/tmp/rtrig-%s", rig_inst);
 	if (mkdir(rig_dir, 0755) < 0 && errno != EEXIST)
 		fail_msg("mkdir %s: %s", rig_dir, strerror(errno));
+	snprintf(rig_paths.xbee_link, sizeof rig_paths.xbee_link, "%s/xbee", rig_dir);
+	snprintf(rig_paths.can_hub, sizeof rig_paths.can_hub, "%s/can.sock", rig_dir);
+	snprintf(rig_paths.socket, sizeof rig_paths.socket, "%s/rtloop.sock", rig_dir);
 	if (!owner) {
 		owner = getpid();
 		atexit(kill_children);
@@ -73,15 +77,23 @@ void rig_start(struct rig_proc *p, const char *name, const char *bin, const char
 	p->status = -1;
 	snprintf(p->name, sizeof p->name, "%s", name);
 	snprintf(p->log, sizeof p->log, "%s/%s.log", rig_dir, name);
-	char inst_set[96];
-	snprintf(inst_set, sizeof inst_set, "bus.instance=%s", rig_inst);
-	const char *argv[RIG_MAX_ARGS + 8];
+	static char sets[7][256];
+	snprintf(sets[0], sizeof sets[0], "bus.instance=%s", rig_inst);
+	snprintf(sets[1], sizeof sets[1], "emulator.xbee_link=%s", rig_paths.xbee_link);
+	snprintf(sets[2], sizeof sets[2], "xbeed.device=%s", rig_paths.xbee_link);
+	snprintf(sets[3], sizeof sets[3], "emulator.can_hub=%s", rig_paths.can_hub);
+	snprintf(sets[4], sizeof sets[4], "servod.interface=hub:%s", rig_paths.can_hub);
+	snprintf(sets[5], sizeof sets[5], "loadcelld.interface=hub:%s", rig_paths.can_hub);
+	snprintf(sets[6], sizeof sets[6], "rtloop.socket_path=%s", rig_paths.socket);
+	const char *argv[RIG_MAX_ARGS + 24];
 	size_t n = 0;
 	argv[n++] = bin;
 	argv[n++] = "-c";
 	argv[n++] = "config/sim.ini";
-	argv[n++] = "--set";
-	argv[n++] = inst_set;
+	for (int i = 0; i < 7; i++) {
+		argv[n++] = "--set";
+		argv[n++] = sets[i];
+	}
 	for (size_t i = 0; extra && extra[i] && n < RIG_MAX_ARGS; i++)
 		argv[n++] = extra[i];
 	argv[n] = NULL;
@@ -92,9 +104,11 @@ void rig_start(struct rig_proc *p, const char *name, const char *bin, const char
 	if (pid < 0)
 		fail_msg("fork: %s", strerror(errno));
 	if (pid == 0) {
+		/* dies with the test, even a test killed by a signal (no atexit) */
+		tu_die_with_parent(owner);
 		dup2(fd, 1);
 		dup2(fd, 2);
-		char *args[RIG_MAX_ARGS + 8];
+		char *args[RIG_MAX_ARGS + 24];
 		for (size_t i = 0; i <= n; i++)
 			memcpy(&args[i], &argv[i], sizeof args[i]); /* execv takes char *const[] */
 		execv(bin, args);
@@ -252,4 +266,42 @@ void rig_cmd(struct bus_writer *w, double feed_m_s, double omega_rad_s)
 	struct ch_cmd_rec c = { .h.t_ns = bus_now_ns(), .feed_m_s = feed_m_s,
 				.omega_cmd_rad_s = omega_rad_s };
 	bus_writer_publish(w, &c, c.h.t_ns);
+}
+
+int rig_wait_ready(int timeout_ms)
+{
+	const char *missing = "the device channels";
+	for (int t = 0; t <= timeout_ms; t += 20) {
+		struct bus_reader *r[4] = {
+			bus_reader_open(rig_inst, CH_SERVO, CH_TYPE_SERVO, sizeof(struct ch_servo_rec),
+					BUS_FROM_HEAD),
+			bus_reader_open(rig_inst, CH_LOADCELL, CH_TYPE_LOADCELL,
+					sizeof(struct ch_loadcell_rec), BUS_FROM_HEAD),
+			bus_reader_open(rig_inst, CH_XBEE, CH_TYPE_XBEE, sizeof(struct ch_xbee_rec),
+					BUS_FROM_HEAD),
+			bus_reader_open(rig_inst, CH_STEPPER, CH_TYPE_STEPPER,
+					sizeof(struct ch_stepper_rec), BUS_FROM_HEAD),
+		};
+		struct ch_servo_rec s;
+		struct ch_loadcell_rec l;
+		struct ch_xbee_rec x;
+		struct ch_stepper_rec p;
+		bool ok = true;
+		if (!r[0] || bus_reader_latest(r[0], &s) != 1 || !(s.flags & CH_SERVO_ENABLED))
+			ok = false, missing = "servo: the drive operation enabled";
+		else if (!r[1] || bus_reader_latest(r[1], &l) != 1 || !(l.flags & CH_LOADCELL_TARED) ||
+			 (l.flags & (CH_LOADCELL_STALE | CH_LOADCELL_TARING)))
+			ok = false, missing = "loadcell: tared and fresh";
+		else if (!r[2] || bus_reader_latest(r[2], &x) != 1 || x.link_state != CH_XBEE_LINK_UP)
+			ok = false, missing = "xbee: the link up";
+		else if (!r[3] || bus_reader_latest(r[3], &p) != 1)
+			ok = false, missing = "stepper: a record";
+		for (int i = 0; i < 4; i++)
+			bus_reader_close(r[i]);
+		if (ok)
+			return 0;
+		tu_sleep_ms(20);
+	}
+	print_message("the rig was not ready within %d ms: %s\n", timeout_ms, missing);
+	return -1;
 }

@@ -35,8 +35,18 @@ extern char rig_dir[128];
 /* Sets up rig_inst (tu_instance(tag)) and rig_dir. */
 void rig_setup(const char *tag);
 
-/* Starts bin with "-c config/sim.ini --set bus.instance=<inst>" and the
- * extra NULL-terminated args (typically more --set pairs). */
+/* The rig's paths in rig_dir, as every child is started with them. */
+struct rig_paths {
+	char xbee_link[160];   /* emulator.xbee_link = xbeed.device */
+	char can_hub[160];     /* emulator.can_hub; the drivers use hub:<it> */
+	char socket[160];      /* rtloop.socket_path */
+};
+extern struct rig_paths rig_paths;
+
+/* Starts bin with "-c config/sim.ini --set bus.instance=<inst>", every
+ * path of the rig in rig_dir (rig_paths: the XBee pty link and xbeed's
+ * device, the CAN hub and the drivers' interface, rtloop's socket), then
+ * the extra NULL-terminated args (typically more --set pairs, which win). */
 void rig_start(struct rig_proc *p, const char *name, const char *bin, const char *const *extra);
 
 /* True while the child runs (reaps it when it has exited). */
@@ -62,6 +72,11 @@ struct bus_reader *rig_attach(const char *channel, uint32_t type, uint32_t size,
  * removal); rig_cmd() publishes one record (feed, top-drive speed). */
 struct bus_writer *rig_cmd_writer(void);
 void rig_cmd(struct bus_writer *w, double feed_m_s, double omega_rad_s);
+
+/* Waits up to timeout_ms until the device channels say the rig can run:
+ * the drive operation enabled, the load cell tared and fresh, the down-hole
+ * link up, the stepper publishing. 0, or -1 (with what was missing printed). */
+int rig_wait_ready(int timeout_ms);
 
 /* One request on a control socket (rtloop's): connects, sends line + "\n",
  * reads one reply line into reply (without the newline). 0, or -1 when the

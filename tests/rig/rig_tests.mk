@@ -24,15 +24,17 @@ $(OBJ)/tests/rig/test_rig_stepperd.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DS
 
 $(eval $(call test_prog,test_rig_full,tests/rig/test_rig_full.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
 TESTS += test_rig_full
-$(TESTBIN)/test_rig_full: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP)
+$(TESTBIN)/test_rig_full: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD) $(LOADCELLD)
 $(OBJ)/tests/rig/test_rig_full.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
-	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"'
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
+	-DLOADCELLD_BIN='"$(LOADCELLD)"'
 
 $(eval $(call test_prog,test_rig_scenario,tests/rig/test_rig_scenario.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
 TESTS += test_rig_scenario
-$(TESTBIN)/test_rig_scenario: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP)
+$(TESTBIN)/test_rig_scenario: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD) $(LOADCELLD)
 $(OBJ)/tests/rig/test_rig_scenario.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
-	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"'
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
+	-DLOADCELLD_BIN='"$(LOADCELLD)"'
 
 $(eval $(call test_prog,test_rig_can,tests/rig/test_rig_can.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
 TESTS += test_rig_can

@@ -1,6 +1,7 @@
 /*
  * test_rig_emu.c - rigsim in real time as a process (tools/rigsim/emu.h),
- * with the test playing rtloop (cmd) and reading the sensor's line itself:
+ * with the test playing rtloop (cmd) and reading the sensor's line itself
+ * (the top drive and the load cell played directly on the bus):
  * the model keeps to wall time; the truth channel carries one record per
  * step; the direct top drive follows cmd and stops on a stale one; the
  * pty's frames decode to samples whose counters are continuous and whose
@@ -50,7 +51,8 @@ static void test_emulated_rig_end_to_end(void **state)
 {
 	(void)state;
 	struct rig_proc sim;
-	const char *args[] = { "--set", link_set, "--set", "sensors.noise=false", NULL };
+	const char *args[] = { "--set", link_set, "--set", "sensors.noise=false", "--set",
+			       "emulator.servo=direct", "--set", "emulator.loadcell=direct", NULL };
 	rig_start(&sim, "rigsim", RIGSIM_BIN, args);
 	struct bus_reader *tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec),
 					   BUS_FROM_HEAD, 5000);

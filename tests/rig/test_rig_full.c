@@ -1,8 +1,9 @@
 /*
  * test_rig_full.c - the whole emulated rig as processes: rigsim (the
  * model, the down-hole sensor on a pty, the lead screw's virtual chip, the
- * top drive and load cell on the bus), xbeed, stepperd and rtloop, the
- * test acting as the operator on rtloop's control socket. WOB control at
+ * CiA 402 drive and the load cell on its CAN hub), xbeed, stepperd, servod,
+ * loadcelld and rtloop, the test acting as the operator on rtloop's control
+ * socket. WOB control at
  * 30 N and 100 RPM: the carriage feeds until the bit is on the rock and the
  * true WOB settles at the set point; the top drive turns at its set point;
  * the bit speed rtloop used (through the sensor's frames and xbeed) is the
@@ -24,7 +25,7 @@
 #include "tests/rig/rig_harness.h"
 #include "tests/testutil.h"
 
-enum { SIM, XB, SD, RTL, NPROC };
+enum { SIM, XB, SD, SV, LC, RTL, NPROC };
 static struct rig_proc procs[NPROC];
 
 static void fail_with_logs(const char *what)
@@ -51,6 +52,8 @@ static void test_wob_control_on_the_emulated_rig(void **state)
 					   BUS_FROM_HEAD, 5000);
 	rig_start(&procs[XB], "xbeed", XBEED_BIN, xb);
 	rig_start(&procs[SD], "stepperd", STEPPERD_BIN, sd);
+	rig_start(&procs[SV], "servod", SERVOD_BIN, NULL);
+	rig_start(&procs[LC], "loadcelld", LOADCELLD_BIN, NULL);
 	rig_start(&procs[RTL], "rtloop", RTLOOP_BIN, rt);
 	struct bus_reader *cr = rig_attach(CH_CTL, CH_TYPE_CTL, sizeof(struct ch_ctl_rec),
 					   BUS_FROM_HEAD, 15000);
@@ -63,6 +66,8 @@ static void test_wob_control_on_the_emulated_rig(void **state)
 	}
 	if (ok < 0)
 		fail_with_logs("rtloop's control socket never answered");
+	if (rig_wait_ready(15000) < 0)
+		fail_with_logs("the rig did not come up");
 	if (rig_request(sock, "set top_rpm=100 wob_n=30", reply, sizeof reply) < 0 ||
 	    strncmp(reply, "ok", 2) != 0)
 		fail_with_logs(reply);
@@ -116,8 +121,9 @@ static void test_wob_control_on_the_emulated_rig(void **state)
 		      t.omega1_rad_s, t.carriage_m * 1e3);
 	assert_true(fabs(t.omega1_rad_s) < 0.1);
 	int xs = rig_stop(&procs[XB], 5000), ss = rig_stop(&procs[SD], 5000),
+	    vs = rig_stop(&procs[SV], 5000), ls = rig_stop(&procs[LC], 5000),
 	    ms = rig_stop(&procs[SIM], 5000);
-	if (xs || ss || ms)
+	if (xs || ss || vs || ls || ms)
 		fail_with_logs("a driver or rigsim did not exit 0");
 	bus_reader_close(tr);
 	bus_reader_close(cr);

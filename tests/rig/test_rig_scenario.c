@@ -1,7 +1,7 @@
 /*
  * test_rig_scenario.c - a scenario played live on the whole emulated rig
- * (rigsim, xbeed, stepperd, and servod and loadcelld when config/sim.ini
- * puts the top drive and the load cell on the CAN bus; rtloop), its events
+ * (rigsim with the CiA 402 drive and the load cell on its CAN hub, xbeed,
+ * stepperd, servod, loadcelld, rtloop), its events
  * sent to rtloop's control socket at their times (scn_request), against the
  * offline run of the same scenario (`rigsim --offline`): the stick-slip
  * severity rtloop saw (its ctl records' omega2, through the sensor's frames
@@ -93,7 +93,9 @@ static void test_stickslip_live_matches_offline(void **state)
 					   BUS_FROM_HEAD, 5000);
 	rig_start(&procs[XB], "xbeed", XBEED_BIN, xb);
 	rig_start(&procs[SD], "stepperd", STEPPERD_BIN, NULL);
-	on[XB] = on[SD] = true;
+	rig_start(&procs[SV], "servod", SERVOD_BIN, NULL);
+	rig_start(&procs[LC], "loadcelld", LOADCELLD_BIN, NULL);
+	on[XB] = on[SD] = on[SV] = on[LC] = true;
 	rig_start(&procs[RTL], "rtloop", RTLOOP_BIN, rt);
 	on[RTL] = true;
 	struct bus_reader *cr = rig_attach(CH_CTL, CH_TYPE_CTL, sizeof(struct ch_ctl_rec),
@@ -105,6 +107,8 @@ static void test_stickslip_live_matches_offline(void **state)
 			tu_sleep_ms(10);
 	if (ok < 0)
 		fail_with_logs("rtloop's control socket never answered");
+	if (rig_wait_ready(15000) < 0)
+		fail_with_logs("the rig did not come up");
 
 	/* the live phase, accumulated as the offline simulator does */
 	size_t cap = ctl_sss_capacity(cfg.ctl.safety.sss_window_s, cfg.ctl.control.period_s);

@@ -82,8 +82,9 @@ static void rig_up(struct rig *r, const char *const *sim_sets, const char *const
 	const char *sargs[RIG_MAX_ARGS], *xargs[RIG_MAX_ARGS];
 	size_t n = 0, m = 0;
 	const char *base[] = { "--set", link_set, "--set", "sensors.noise=false", "--set",
-			       "emulator.truth_capacity=65536" };
-	for (size_t i = 0; i < 6; i++)
+			       "emulator.truth_capacity=65536", "--set", "emulator.servo=direct",
+			       "--set", "emulator.loadcell=direct" };
+	for (size_t i = 0; i < sizeof base / sizeof base[0]; i++)
 		sargs[n++] = base[i];
 	for (size_t i = 0; sim_sets && sim_sets[i]; i++) {
 		sargs[n++] = "--set";

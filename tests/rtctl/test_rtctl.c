@@ -87,7 +87,10 @@ static int rig_up(void **state)
 	snprintf(sock_set, sizeof sock_set, "rtloop.socket_path=%s", sock);
 	snprintf(rtctl, sizeof rtctl, "%s -c config/sim.ini --instance %s --socket %s", RTCTL_BIN,
 		 rig_inst, sock);
-	const char *sim[] = { "--set", link_set, NULL };
+	/* the top drive and the load cell played directly on the bus: rtctl's
+	 * subject is the bus and the socket, not the CAN drivers */
+	const char *sim[] = { "--set", link_set, "--set", "emulator.servo=direct", "--set",
+			      "emulator.loadcell=direct", NULL };
 	const char *xb[] = { "--set", dev_set, NULL };
 	const char *sd[] = { "--set", "stepperd.gpio=virtual", NULL };
 	/* a short sweep: 2 top speeds at one WOB, 0.5 s settling, 1 s recording */

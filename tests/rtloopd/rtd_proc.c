@@ -63,6 +63,7 @@ static pid_t spawn(const char *const *argv, uid_t uid, gid_t gid, int *out_fd)
 	if (pid < 0)
 		fail_msg("fork: %s", strerror(errno));
 	if (pid == 0) {
+		tu_die_with_parent(getppid());
 		dup2(p[1], 1);
 		dup2(p[1], 2);
 		if (uid != (uid_t)-1 &&
