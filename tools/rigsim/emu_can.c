@@ -4,6 +4,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -18,6 +19,15 @@
 static void *hub_main(void *arg)
 {
 	struct emu_can *c = arg;
+	/* the hub is the emulated bus's wire, which has no software latency on
+	 * a real rig: it runs SCHED_FIFO just below the model's thread when the
+	 * process may (else as it is, said once) */
+	struct sched_param sp = { .sched_priority = c->hub_priority };
+	int rc0 = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+	if (rc0 != 0)
+		fprintf(stderr, "rigsim: CAN hub thread: SCHED_FIFO %d refused (%s): it runs "
+				"SCHED_OTHER, frames may wait behind other processes\n",
+			c->hub_priority, strerror(rc0));
 	while (!atomic_load_explicit(&c->hub_stop, memory_order_relaxed)) { /* lone flag */
 		int rc = can_hub_run(&c->hub, HUB_SLICE_MS);
 		if (rc < 0) {
@@ -82,6 +92,7 @@ int emu_can_open(struct emu_can *c, const struct offline_config *cfg, int64_t no
 			return -1;
 		}
 		c->hub_on = true;
+		c->hub_priority = e->priority > 1 ? e->priority - 1 : 1;
 		int rc = pthread_create(&c->hub_thread, NULL, hub_main, c);
 		if (rc != 0) {
 			snprintf(err, EMU_CAN_ERR_MAX, "emulated CAN bus: hub thread: %s", strerror(rc));

@@ -16,8 +16,9 @@
  *
  * Invariants: emu_can_rx() and emu_can_tick() run on the model's real-time
  * thread: no allocation; their system calls are the port's non-blocking
- * recvmsg/send (the emulated devices' wire). The hub's thread is not
- * real-time and never touches the devices.
+ * recvmsg/send (the emulated devices' wire). The hub's thread (SCHED_FIFO
+ * just below the model's, as the bus has no software latency on a real
+ * rig) never touches the devices.
  */
 #ifndef RTRIG_RIGSIM_EMU_CAN_H
 #define RTRIG_RIGSIM_EMU_CAN_H
@@ -50,6 +51,7 @@ struct emu_can {
 	pthread_t hub_thread;
 	atomic_bool hub_stop;
 	bool hub_started;
+	int hub_priority;            /* SCHED_FIFO, just below the model's thread */
 	struct can_port port;
 	bool port_open;
 	struct drive_emu drive;
