@@ -132,6 +132,7 @@ static pid_t spawn(const char *const *extra, int *fd)
 	if (pid < 0)
 		fail_msg("fork: %s", strerror(errno));
 	if (pid == 0) {
+		tu_die_with_parent(getppid());
 		dup2(p[1], 1);
 		dup2(p[1], 2);
 		unsetenv("NOTIFY_SOCKET");
