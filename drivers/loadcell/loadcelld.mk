@@ -10,7 +10,7 @@ LIBLOADCELLDCORE := $(LIB)/libloadcelldcore.a
 LIBS += $(LIBLOADCELLDCORE)
 LOADCELLD_OBJS := $(OBJ)/drivers/loadcell/loadcelld_main.o \
 	$(OBJ)/drivers/loadcell/loadcelld_daemon.o $(OBJ)/drivers/loadcell/loadcelld_link.o \
-	$(OBJ)/drivers/loadcell/loadcelld_cmd.o
+	$(OBJ)/drivers/loadcell/loadcelld_cmd.o $(OBJ)/tools/rigsim/offline_daemon.o
 # In link order: daemon, core, codecs, CAN, runtime (notify, memory, group),
 # the configuration list and what it names, bus.
 LOADCELLD_LIBS := $(LIBLOADCELLDCORE) $(LIBLOADCELL) $(LIBCAN) $(LIBRTRUN) \

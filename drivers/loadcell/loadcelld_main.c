@@ -12,11 +12,9 @@
 #include <stdio.h>
 
 #include "drivers/loadcell/loadcelld_daemon.h"
-#include "rtloop/rt_cli.h"
-#include "rtloop/rt_group.h"
 #include "shm/bus.h"
 #include "shm/channels.h"
-#include "tools/rigsim/offline.h"
+#include "tools/rigsim/offline_daemon.h"
 
 static void usage(FILE *f)
 {
@@ -46,36 +44,11 @@ static struct offline_config cfg;
 
 int main(int argc, char **argv)
 {
-	struct rt_cli cli;
-	int rc = rt_cli_parse(argc, argv, "loadcelld", usage, &cli);
+	gid_t gid;
+	int rc = offline_daemon_start(argc, argv, "loadcelld", usage, CH_LOADCELL, &cfg, &gid);
 	if (rc >= 0)
 		return rc;
-	char err[CFG_ERR_MAX];
-	if (offline_config_load(&cfg, cli.config, cli.sets, cli.nsets, err) < 0) {
-		fprintf(stderr, "loadcelld: %s\n", err);
-		return 2;
-	}
-	if (cli.dump) {
-		struct cfg_schema s[OFFLINE_NSCHEMAS];
-		size_t n = offline_schemas(&cfg, s);
-		cfg_write(stdout, s, n);
-		return fflush(stdout) == 0 ? 0 : 1;
-	}
-	const char *f = cli.config ? cli.config : "(defaults)";
-	const struct rtl_bus_params *bus = &cfg.rtl.bus;
-	char name[BUS_NAME_MAX];
-	if (bus_format_name(name, bus->instance, CH_LOADCELL) < 0) {
-		fprintf(stderr,
-			"loadcelld: %s: bus.instance: \"%s\": letters, digits, '-' and '_' only, and "
-			"short enough for \"/<instance>.%s\" to fit %d bytes\n",
-			f, bus->instance, CH_LOADCELL, BUS_NAME_MAX);
-		return 2;
-	}
-	struct loadcelld_opts o = { .p = &cfg.loadcelld, .instance = bus->instance,
-				    .bus_gid = (gid_t)-1 };
-	if (rt_group_of_key(f, "bus.group", bus->group, &o.bus_gid, err, sizeof err) < 0) {
-		fprintf(stderr, "loadcelld: %s\n", err);
-		return 2;
-	}
+	struct loadcelld_opts o = { .p = &cfg.loadcelld, .instance = cfg.rtl.bus.instance,
+				    .bus_gid = gid };
 	return loadcelld_daemon_run(&o);
 }

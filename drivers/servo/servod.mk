@@ -33,7 +33,8 @@ $(LIBDRIVEEMU): $(OBJ)/drivers/servo/drive_emu.o
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
 
-$(SERVOD): $(OBJ)/drivers/servo/servod_main.o $(OBJ)/drivers/servo/servod_daemon.o $(SERVOD_LIBS)
+$(SERVOD): $(OBJ)/drivers/servo/servod_main.o $(OBJ)/drivers/servo/servod_daemon.o \
+		$(OBJ)/tools/rigsim/offline_daemon.o $(SERVOD_LIBS)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(LDFLAGS) $^ -o $@ $(SERVOD_LDLIBS)

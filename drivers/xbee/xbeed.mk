@@ -8,7 +8,8 @@
 
 LIBXBEEDLINK := $(LIB)/libxbeedlink.a
 LIBS += $(LIBXBEEDLINK)
-XBEED_OBJS := $(OBJ)/drivers/xbee/xbeed_main.o $(OBJ)/drivers/xbee/xbeed_daemon.o
+XBEED_OBJS := $(OBJ)/drivers/xbee/xbeed_main.o $(OBJ)/drivers/xbee/xbeed_daemon.o \
+	$(OBJ)/tools/rigsim/offline_daemon.o
 # In link order: daemon, link, serial, codecs, group lookup, runtime (notify,
 # memory), the configuration list and what it names, bus.
 XBEED_LIBS := $(LIBXBEEDLINK) $(LIBSERIAL) $(LIBXBEE) $(LIBRTRUN) \

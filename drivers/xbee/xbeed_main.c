@@ -12,11 +12,9 @@
 #include <string.h>
 
 #include "drivers/xbee/xbeed_daemon.h"
-#include "rtloop/rt_cli.h"
-#include "rtloop/rt_group.h"
 #include "shm/bus.h"
 #include "shm/channels.h"
-#include "tools/rigsim/offline.h"
+#include "tools/rigsim/offline_daemon.h"
 
 
 static void usage(FILE *f)
@@ -43,36 +41,10 @@ static struct offline_config cfg;
 
 int main(int argc, char **argv)
 {
-	struct rt_cli cli;
-	int rc = rt_cli_parse(argc, argv, "xbeed", usage, &cli);
+	gid_t gid;
+	int rc = offline_daemon_start(argc, argv, "xbeed", usage, CH_XBEE, &cfg, &gid);
 	if (rc >= 0)
 		return rc;
-	const char *config = cli.config;
-	char err[CFG_ERR_MAX];
-	if (offline_config_load(&cfg, config, cli.sets, cli.nsets, err) < 0) {
-		fprintf(stderr, "xbeed: %s\n", err);
-		return 2;
-	}
-	if (cli.dump) {
-		struct cfg_schema s[OFFLINE_NSCHEMAS];
-		size_t n = offline_schemas(&cfg, s);
-		cfg_write(stdout, s, n);
-		return fflush(stdout) == 0 ? 0 : 1;
-	}
-	const char *f = config ? config : "(defaults)";
-	const struct rtl_bus_params *bus = &cfg.rtl.bus;
-	char name[BUS_NAME_MAX];
-	if (bus_format_name(name, bus->instance, CH_XBEE) < 0) {
-		fprintf(stderr,
-			"xbeed: %s: bus.instance: \"%s\": letters, digits, '-' and '_' only, and "
-			"short enough for \"/<instance>.%s\" to fit %d bytes\n",
-			f, bus->instance, CH_XBEE, BUS_NAME_MAX);
-		return 2;
-	}
-	struct xbeed_opts o = { .p = &cfg.xbeed, .instance = bus->instance, .bus_gid = (gid_t)-1 };
-	if (rt_group_of_key(f, "bus.group", bus->group, &o.bus_gid, err, sizeof err) < 0) {
-		fprintf(stderr, "xbeed: %s\n", err);
-		return 2;
-	}
+	struct xbeed_opts o = { .p = &cfg.xbeed, .instance = cfg.rtl.bus.instance, .bus_gid = gid };
 	return xbeed_daemon_run(&o);
 }
