@@ -243,7 +243,12 @@ static void sweep_bookkeeping(struct ctl_controller *c, bool omega2_new)
 	if (c->sup.latched || c->mode != CTL_MODE_SWEEP)
 		return;
 	bool wob = ctl_sweep_axial(&c->sweep) == CTL_SWEEP_AXIAL_WOB;
-	bool axial_there = wob ? c->wob_ramp_n == c->wob_target_n
+	/* WOB axis: the ramped set point has arrived and the measured WOB is
+	 * there too (the bit may still be on its way to the rock) */
+	bool axial_there = wob ? c->wob_ramp_n == c->wob_target_n &&
+					 ctl_fresh_chan(c, CTL_CHAN_LOADCELL) &&
+					 fabs(c->g.wob_n - c->wob_target_n) <=
+						 c->p.control.sweep_wob_tol_n
 			       : c->feed_cmd_m_s == ctl_clamp(ctl_sweep_axial_sp(&c->sweep),
 							      -c->p.control.feed_max_m_s,
 							      c->p.control.feed_max_m_s);

@@ -109,6 +109,8 @@ static const struct cfg_key keys[] = {
 	   "sweep (axial = feed): last feed rate"),
 	KI(control, sweep_feed_steps, "5", "", 1, CTL_SWEEP_MAX_PLATEAUS,
 	   "sweep (axial = feed): feed rates"),
+	KD(control, sweep_wob_tol_n, "2", "N", 0.01, 1000,
+	   "sweep (axial = wob): the set points are reached when the measured WOB is this close"),
 	KD(control, sweep_settle_s, "3", "s", 0, 3600,
 	   "sweep: settling time after the set points are reached"),
 	KD(control, sweep_record_s, "5", "s", 0.001, 3600, "sweep: averaging time per plateau"),

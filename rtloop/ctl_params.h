@@ -70,6 +70,7 @@ struct ctl_control_params {
 	int sweep_wob_steps;
 	double sweep_feed_first_m_s, sweep_feed_last_m_s;
 	int sweep_feed_steps;
+	double sweep_wob_tol_n;       /* WOB axis: measured WOB this close to its set point */
 	double sweep_settle_s;        /* wait after the set points arrive */
 	double sweep_record_s;        /* then average over this long */
 };

@@ -103,6 +103,41 @@ static void test_table_on_known_signal(void **state)
 	ct_rig_free(&r);
 }
 
+/* Off bottom at the start (a 3 mm gap: 1.5 s at the feed limit) the first
+ * WOB plateau waits for the measured WOB to reach its set point before it
+ * settles and records: no plateau is averaged with the bit in the air. */
+static void test_wob_plateau_waits_for_the_rock(void **state)
+{
+	(void)state;
+	struct ctl_params p;
+	small_sweep(&p);
+	p.control.sweep_settle_s = 0.1;
+	struct ct_rig r;
+	ct_rig_init(&r, &p, 3e-3);
+	r.downhole = osc5;
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_SWEEP), CTL_OK);
+	double t_contact = -1, t_record = -1;
+	for (int i = 0; i < 30000 && r.out.mode == CTL_MODE_SWEEP && r.out.sweep_plateau == 0; i++) {
+		ct_rig_step(&r);
+		double t = (double)i * 1e-3;
+		if (t_contact < 0 && r.in.wob_n > 1)
+			t_contact = t;
+		if (t_record < 0 && r.out.sweep_phase == CTL_SWEEP_RECORD) {
+			t_record = t;
+			assert_true(fabs(r.in.wob_n - 20) <= p.control.sweep_wob_tol_n + 0.5);
+		}
+	}
+	print_message("bit on the rock at %.3f s, first plateau recording from %.3f s\n",
+		      t_contact, t_record);
+	assert_true(t_contact > 1.0);
+	assert_true(t_record > t_contact);
+	size_t n;
+	const struct ctl_plateau *t = ctl_controller_sweep_table(r.c, &n);
+	assert_true(t[0].complete);
+	assert_double_equal(t[0].wob_mean_n, 20, 1.0);
+	ct_rig_free(&r);
+}
+
 /* Leaving sweep mode mid-way keeps the finished rows and marks the rest. */
 static void test_abort_keeps_finished_rows(void **state)
 {
@@ -183,6 +218,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_levels_and_welford),
 		cmocka_unit_test(test_table_on_known_signal),
+		cmocka_unit_test(test_wob_plateau_waits_for_the_rock),
 		cmocka_unit_test(test_abort_keeps_finished_rows),
 		cmocka_unit_test(test_trip_aborts),
 		cmocka_unit_test(test_feed_staircase),
