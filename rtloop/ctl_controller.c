@@ -389,5 +389,6 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 		.sweep_plateau = (uint32_t)c->sweep.idx,
 		.sweep_plateaus = (uint32_t)c->sweep.n,
 		.dt_s = dt,
+		.tare_seq = c->tare_seq,
 	};
 }

@@ -102,6 +102,7 @@ struct ctl_outputs {
 	uint32_t sweep_plateau;     /* current plateau index */
 	uint32_t sweep_plateaus;    /* plateaus of the sweep */
 	double dt_s;                /* time step the laws used */
+	uint32_t tare_seq;          /* tare requests accepted (for cmd.tare_seq) */
 };
 
 /*

@@ -54,6 +54,7 @@ struct ctl_controller {
 	bool have_count;
 	uint32_t last_count;
 	bool estop_now;
+	uint32_t tare_seq;           /* tare requests accepted (cmd.tare_seq) */
 
 	bool started;
 	int64_t t_ns; /* this cycle (never decreasing) */

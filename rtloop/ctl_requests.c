@@ -216,6 +216,16 @@ void ctl_handle_request(struct ctl_controller *c, struct ctl_request *r)
 	case CTL_REQ_PARAMS:
 		apply_params(c, r);
 		return;
+	case CTL_REQ_TARE:
+		if (c->mode != CTL_MODE_IDLE) {
+			verdict(r, CTL_REFUSED_TRANSITION,
+				"tare needs the rig at rest (mode idle): the load cell's zero is "
+				"taken with nothing on the bit");
+			return;
+		}
+		c->tare_seq++;
+		verdict(r, CTL_OK, "tare requested: loadcelld averages its next samples");
+		return;
 	}
 	verdict(r, CTL_REFUSED_BAD_REQUEST, "unknown request kind");
 }

@@ -103,6 +103,7 @@ enum ctl_req_kind {
 	CTL_REQ_ESTOP,     /* trip now (cause ESTOP) */
 	CTL_REQ_RESET,     /* clear a latched trip */
 	CTL_REQ_PARAMS,    /* .params: new live parameters (see ctl_controller.h) */
+	CTL_REQ_TARE,      /* the load cell's tare (cmd.tare_seq + 1): in idle only */
 };
 
 enum ctl_refusal {

@@ -247,6 +247,9 @@ int rtl_cmds_line(struct rtl_cmds *x, int client, const char *line, size_t len, 
 	case SOCK_RESET:
 		return one(x, client, q.verb, (struct ctl_request){ .kind = CTL_REQ_RESET }, "reset",
 			   now_ns, reply, RTL_REPLY_MAX);
+	case SOCK_TARE:
+		return one(x, client, q.verb, (struct ctl_request){ .kind = CTL_REQ_TARE }, "tare",
+			   now_ns, reply, RTL_REPLY_MAX);
 	case SOCK_SET:
 		return do_set(x, client, &q, now_ns, reply, RTL_REPLY_MAX);
 	}

@@ -68,6 +68,7 @@ void rtl_core_step(struct rtl_core *c, const struct rt_tick *tick, struct ctl_in
 		.mode = (uint32_t)c->out.mode,
 		.safety = (uint32_t)c->out.safety,
 		.cause = (uint32_t)c->out.cause,
+		.tare_seq = c->out.tare_seq,
 		.cycle = tick->cycle,
 	};
 	bus_writer_publish(c->cmd_w, &c->cmd, rt_now_ns());

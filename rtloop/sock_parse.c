@@ -13,7 +13,7 @@
 
 #include "rtloop/sock_parse.h"
 
-const char sock_verbs[] = "help mode set get estop reset status latency";
+const char sock_verbs[] = "help mode set get estop reset tare status latency";
 
 #define MAX_WORDS (SOCK_MAX_ASSIGN + 1)
 
@@ -219,6 +219,10 @@ int sock_parse(const char *buf, size_t len, struct sock_req *out, char *why, siz
 	if (word_is(&w[0], "reset")) {
 		out->verb = SOCK_RESET;
 		return no_args("reset", nw, why, whylen);
+	}
+	if (word_is(&w[0], "tare")) {
+		out->verb = SOCK_TARE;
+		return no_args("tare", nw, why, whylen);
 	}
 	if (word_is(&w[0], "status")) {
 		out->verb = SOCK_STATUS;

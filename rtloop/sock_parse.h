@@ -43,6 +43,7 @@ enum sock_verb {
 	SOCK_GET,
 	SOCK_ESTOP,
 	SOCK_RESET,
+	SOCK_TARE,
 	SOCK_STATUS,
 	SOCK_LATENCY,
 };

@@ -46,14 +46,22 @@ static void test_wob_control_on_the_emulated_rig(void **state)
 	const char *sim[] = { "--set", link_set, NULL };
 	const char *xb[] = { "--set", dev_set, NULL };
 	const char *sd[] = { "--set", "stepperd.gpio=virtual", NULL };
-	const char *rt[] = { "--set", sock_set, NULL };
+	/* staleness windows of 0.1 s (not the 13 ms defaults): on this shared
+	 * 2-core VM even SCHED_FIFO threads have been seen to wake 10 ms late,
+	 * and the I/O daemons are SCHED_OTHER; the subject here is the rig's
+	 * behaviour, not the host's worst hiccup (trips on stale channels are
+	 * tests/rtloopd's and the drivers' own tests) */
+	const char *rt[] = { "--set", sock_set, "--set", "rtloop.xbee_stale_s=0.1", "--set",
+			     "rtloop.servo_stale_s=0.1", "--set", "rtloop.loadcell_stale_s=0.1",
+			     "--set", "rtloop.stepper_stale_s=0.1", NULL };
 	rig_start(&procs[SIM], "rigsim", RIGSIM_BIN, sim);
 	struct bus_reader *tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec),
 					   BUS_FROM_HEAD, 5000);
 	rig_start(&procs[XB], "xbeed", XBEED_BIN, xb);
 	rig_start(&procs[SD], "stepperd", STEPPERD_BIN, sd);
 	rig_start(&procs[SV], "servod", SERVOD_BIN, NULL);
-	rig_start(&procs[LC], "loadcelld", LOADCELLD_BIN, NULL);
+	const char *lc[] = { "--set", "loadcelld.stale_s=0.05", NULL };
+	rig_start(&procs[LC], "loadcelld", LOADCELLD_BIN, lc);
 	rig_start(&procs[RTL], "rtloop", RTLOOP_BIN, rt);
 	struct bus_reader *cr = rig_attach(CH_CTL, CH_TYPE_CTL, sizeof(struct ch_ctl_rec),
 					   BUS_FROM_HEAD, 15000);

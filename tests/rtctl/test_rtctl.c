@@ -94,7 +94,11 @@ static int rig_up(void **state)
 	const char *xb[] = { "--set", dev_set, NULL };
 	const char *sd[] = { "--set", "stepperd.gpio=virtual", NULL };
 	/* a short sweep: 2 top speeds at one WOB, 0.5 s settling, 1 s recording */
-	const char *rt[] = { "--set", sock_set, "--set", "control.sweep_omega_steps=2",
+	/* staleness windows of 0.1 s: this shared VM's hiccups are not rtctl's
+	 * subject (see tests/rig/test_rig_full.c) */
+	const char *rt[] = { "--set", sock_set, "--set", "rtloop.xbee_stale_s=0.1", "--set",
+			     "rtloop.servo_stale_s=0.1", "--set", "rtloop.loadcell_stale_s=0.1",
+			     "--set", "rtloop.stepper_stale_s=0.1", "--set", "control.sweep_omega_steps=2",
 			     "--set", "control.sweep_wob_steps=1", "--set",
 			     "control.sweep_settle_s=0.5", "--set", "control.sweep_record_s=1",
 			     "--set", "control.sweep_omega_last_rad_s=20", NULL };
@@ -122,7 +126,7 @@ static void test_help_and_usage(void **state)
 {
 	(void)state;
 	static const char *const verbs[] = { "status", "mode", "set", "get", "estop",
-					     "reset", "latency", "record", "sweep", "run" };
+					     "reset", "tare", "latency", "record", "sweep", "run" };
 	expect(0, "usage: rtctl [-c FILE]", "%s", "--help");
 	for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++) {
 		char want[64];
@@ -454,6 +458,9 @@ static void test_estop_and_reset(void **state)
 	}
 	assert_int_equal(st, 0);
 	expect(0, "\"safety\":\"ok\"", "%s", "status --json");
+	/* tare: accepted at rest (rtloop counts it in cmd.tare_seq for loadcelld) */
+	expect(0, "ok tare: tare requested", "%s", "tare");
+	expect(2, "takes no arguments", "%s", "tare now");
 }
 
 static void test_status_shows_a_dead_xbeed(void **state)

@@ -67,9 +67,10 @@ static void test_parser_accepts_the_language(void **state)
 	assert_string_equal(q.key, "safety.sss_window_s");
 	assert_int_equal(parse("latency bins", &q, why), 0);
 	assert_true(q.verb == SOCK_LATENCY && q.bins);
-	const char *plain[] = { "estop", "reset", "status", "help", "latency" };
-	const enum sock_verb verbs[] = { SOCK_ESTOP, SOCK_RESET, SOCK_STATUS, SOCK_HELP, SOCK_LATENCY };
-	for (size_t i = 0; i < 5; i++) {
+	const char *plain[] = { "estop", "reset", "tare", "status", "help", "latency" };
+	const enum sock_verb verbs[] = { SOCK_ESTOP, SOCK_RESET, SOCK_TARE, SOCK_STATUS, SOCK_HELP,
+					 SOCK_LATENCY };
+	for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++) {
 		assert_int_equal(parse(plain[i], &q, why), 0);
 		assert_int_equal(q.verb, verbs[i]);
 	}
@@ -354,13 +355,36 @@ static void test_read_only_requests(void **state)
 	assert_non_null(strstr(r, " safety.windup_trip=false "));
 	assert_string_equal(rtd_ok(&H, "get control.wob_max_n"), "ok control.wob_max_n=100");
 	r = rtd_ok(&H, "help");
-	assert_non_null(strstr(r, "ok verbs: help mode set get estop reset status latency"));
+	assert_non_null(strstr(r, "ok verbs: help mode set get estop reset tare status latency"));
 	/* several requests in one write: one reply each, in order */
 	const char *three = "get control.wob_min_n\nbogus\nget control.wob_max_n\n";
 	assert_int_equal(send(H.sock_fd, three, strlen(three), MSG_NOSIGNAL), (ssize_t)strlen(three));
 	assert_string_equal(rtd_reply(&H), "ok control.wob_min_n=5");
 	assert_true(!strncmp(rtd_reply(&H), "error unknown verb \"bogus\"", 26));
 	assert_string_equal(rtd_reply(&H), "ok control.wob_max_n=100");
+	assert_int_equal(rtd_stop(&H, 15), 0);
+}
+
+/* tare: accepted in idle (cmd.tare_seq counts it, for loadcelld), refused
+ * with its reason in any other mode, and then counts nothing. */
+static void test_tare_request(void **state)
+{
+	(void)state;
+	rtd_start(&H, "tare", 0.001, 0.002, NULL, 0);
+	rtd_run(&H, 0.3);
+	assert_int_equal(H.cmd.tare_seq, 0);
+	const char *r = rtd_ok(&H, "tare");
+	assert_non_null(strstr(r, "tare requested"));
+	rtd_run(&H, 0.1);
+	assert_int_equal(H.cmd.tare_seq, 1);
+	rtd_ok(&H, "set top_rpm=30");
+	rtd_ok(&H, "mode open-loop");
+	rtd_run(&H, 0.1);
+	r = rtd_request(&H, "tare");
+	assert_non_null(strstr(r, "error tare: "));
+	assert_non_null(strstr(r, "mode idle"));
+	rtd_run(&H, 0.1);
+	assert_int_equal(H.cmd.tare_seq, 1);
 	assert_int_equal(rtd_stop(&H, 15), 0);
 }
 
@@ -373,6 +397,7 @@ int main(void)
 		cmocka_unit_test_teardown(test_peers_authorised_by_credentials, teardown),
 		cmocka_unit_test_teardown(test_bad_requests_refused_state_unchanged, teardown),
 		cmocka_unit_test_teardown(test_read_only_requests, teardown),
+		cmocka_unit_test_teardown(test_tare_request, teardown),
 	};
 	tu_filter_from_env();
 	rtd_realtime(60);

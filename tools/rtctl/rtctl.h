@@ -60,6 +60,7 @@ int rtctl_set(const struct rtctl *x, int argc, char **argv);
 int rtctl_get(const struct rtctl *x, int argc, char **argv);
 int rtctl_estop(const struct rtctl *x, int argc, char **argv);
 int rtctl_reset(const struct rtctl *x, int argc, char **argv);
+int rtctl_tare(const struct rtctl *x, int argc, char **argv);
 int rtctl_latency(const struct rtctl *x, int argc, char **argv);
 int rtctl_record(const struct rtctl *x, int argc, char **argv);
 int rtctl_sweep(const struct rtctl *x, int argc, char **argv);

@@ -116,3 +116,8 @@ int rtctl_reset(const struct rtctl *x, int argc, char **argv)
 {
 	return no_args(x, argc, argv);
 }
+
+int rtctl_tare(const struct rtctl *x, int argc, char **argv)
+{
+	return no_args(x, argc, argv);
+}

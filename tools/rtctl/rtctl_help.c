@@ -25,6 +25,7 @@ static const char overview[] =
 	"  set KEY=VALUE ...                set points and live parameters\n"
 	"  get [SECTION.KEY]                live parameters\n"
 	"  estop | reset                    trip now; clear a latched trip\n"
+	"  tare                             the load cell's zero (rig at rest)\n"
 	"  latency                          rtloop's wake-up latency histogram\n"
 	"  record FILE.csv [--duration S] [--channels LIST]\n"
 	"  sweep [--out PLATEAUS.csv]       the identification sweep's plateau table\n"
@@ -76,6 +77,12 @@ static const struct verb_help helps[] = {
 	  "\n"
 	  "Clears a latched trip. Refused while the trip sequence runs or its cause\n"
 	  "persists (exit 1 with the cause).\n" },
+	{ "tare",
+	  "usage: rtctl tare\n"
+	  "\n"
+	  "Asks loadcelld for a tare (through rtloop's cmd channel): it averages its next\n"
+	  "samples and takes them as the zero, or rejects a noisy tare. Only with the rig\n"
+	  "at rest (mode idle; else exit 1 with the reason).\n" },
 	{ "latency",
 	  "usage: rtctl latency\n"
 	  "\n"

@@ -19,6 +19,7 @@ struct verb {
 static const struct verb verbs[] = {
 	{ "status", rtctl_status }, { "mode", rtctl_mode },   { "set", rtctl_set },
 	{ "get", rtctl_get },       { "estop", rtctl_estop }, { "reset", rtctl_reset },
+	{ "tare", rtctl_tare },
 	{ "latency", rtctl_latency }, { "record", rtctl_record }, { "sweep", rtctl_sweep },
 	{ "run", rtctl_run },
 };
