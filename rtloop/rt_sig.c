@@ -13,13 +13,23 @@
 
 int rt_sig_open(const char *prog)
 {
+	return rt_sig_open_with(prog, 0);
+}
+
+int rt_sig_open_with(const char *prog, int extra)
+{
 	sigset_t set;
 	sigemptyset(&set);
 	sigaddset(&set, SIGTERM);
 	sigaddset(&set, SIGINT);
+	if (extra > 0 && sigaddset(&set, extra) < 0) {
+		fprintf(stderr, "%s: signal %d: %s\n", prog, extra, strerror(errno));
+		return -1;
+	}
 	int rc = pthread_sigmask(SIG_BLOCK, &set, NULL);
 	if (rc != 0) {
-		fprintf(stderr, "%s: blocking SIGTERM/SIGINT: %s\n", prog, strerror(rc));
+		fprintf(stderr, "%s: blocking SIGTERM/SIGINT%s%s: %s\n", prog, extra > 0 ? "/" : "",
+			extra > 0 ? strsignal(extra) : "", strerror(rc));
 		return -1;
 	}
 	int fd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
@@ -37,9 +47,23 @@ int rt_sig_open(const char *prog)
 
 int rt_sig_read(int fd)
 {
-	struct signalfd_siginfo si;
-	int n = 0;
-	while (read(fd, &si, sizeof si) == (ssize_t)sizeof si)
+	int n = 0, signo;
+	while (rt_sig_next(fd, &signo) == 1)
 		n++;
 	return n;
+}
+
+int rt_sig_next(int fd, int *signo)
+{
+	struct signalfd_siginfo si;
+	ssize_t r = read(fd, &si, sizeof si);
+	if (r == (ssize_t)sizeof si) {
+		*signo = (int)si.ssi_signo;
+		return 1;
+	}
+	if (r < 0 && (errno == EAGAIN || errno == EINTR))
+		return 0;
+	if (r >= 0)
+		errno = EIO; /* a short read from a signalfd: not a signal */
+	return -1;
 }

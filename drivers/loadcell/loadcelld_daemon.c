@@ -28,7 +28,6 @@
 #include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/signalfd.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -39,6 +38,7 @@
 #include "drivers/loadcell/loadcelld_link.h"
 #include "rtloop/rt_notify.h"
 #include "rtloop/rt_proc.h"
+#include "rtloop/rt_sig.h"
 #include "shm/bus.h"
 #include "shm/channels.h"
 
@@ -215,49 +215,25 @@ static void on_link_event(struct lcd *d, enum lcd_link_event ev)
 /* Step 1. */
 static int open_signals(struct lcd *d)
 {
-	sigset_t set;
-	if (sigemptyset(&set) < 0 || sigaddset(&set, SIGTERM) < 0 || sigaddset(&set, SIGINT) < 0 ||
-	    sigaddset(&set, SIGUSR1) < 0) {
-		fprintf(stderr, "loadcelld: sigset: %s\n", strerror(errno));
-		return -1;
-	}
-	if (sigprocmask(SIG_BLOCK, &set, NULL) < 0) {
-		fprintf(stderr, "loadcelld: blocking SIGTERM, SIGINT and SIGUSR1: %s\n",
-			strerror(errno));
-		return -1;
-	}
-	d->sigfd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
-	if (d->sigfd < 0) {
-		fprintf(stderr, "loadcelld: signalfd: %s\n", strerror(errno));
-		return -1;
-	}
-	if (signal(SIGPIPE, SIG_IGN) == SIG_ERR) {
-		fprintf(stderr, "loadcelld: ignoring SIGPIPE: %s\n", strerror(errno));
-		return -1;
-	}
-	return 0;
+	d->sigfd = rt_sig_open_with("loadcelld", SIGUSR1);
+	return d->sigfd < 0 ? -1 : 0;
 }
 
 /* Every pending signal; 0, or -1 on a read error. */
 static int read_signals(struct lcd *d)
 {
-	for (;;) {
-		struct signalfd_siginfo si;
-		ssize_t r = read(d->sigfd, &si, sizeof si);
-		if (r < 0 && (errno == EAGAIN || errno == EINTR))
-			return 0;
-		if (r != (ssize_t)sizeof si) {
-			fprintf(stderr, "loadcelld: reading the signalfd: %s\n",
-				r < 0 ? strerror(errno) : "short read");
-			return -1;
-		}
-		if (si.ssi_signo == SIGUSR1) {
+	int signo, rc;
+	while ((rc = rt_sig_next(d->sigfd, &signo)) == 1) {
+		if (signo == SIGUSR1) {
 			d->sigusr1++;
 			on_events(d, lcd_core_tare_request(&d->core), NULL, "requested by SIGUSR1");
 		} else {
-			d->stop_signal = (int)si.ssi_signo;
+			d->stop_signal = signo;
 		}
 	}
+	if (rc < 0)
+		fprintf(stderr, "loadcelld: reading the signalfd: %s\n", strerror(errno));
+	return rc < 0 ? -1 : 0;
 }
 
 /* Step 2; 0, or the exit status. */

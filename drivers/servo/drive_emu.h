@@ -19,8 +19,9 @@
  *                    event timer (u16, ms),
  *                  0x1600 / 0x1A00 RPDO1 / TPDO1 mapping (sub 0 = count,
  *                    subs 1..8 = 0xIIIISSBB), writable only while the PDO is
- *                    not valid and its count is 0 (else abort 0x06040041 /
- *                    0x08000022), entries limited to the objects below,
+ *                    not valid and its count is 0 (else abort 0x08000022,
+ *                    state), entries limited to the objects below (else
+ *                    0x06040041, cannot be mapped),
  *                  0x603F error code (ro), 0x6040 controlword (u16), 0x6041
  *                    statusword (ro), 0x6060 modes of operation (i8: 3 only,
  *                    else abort 0x06090030), 0x6061 display (ro), 0x606C
