@@ -371,6 +371,13 @@ static void test_run_scenario(void **state)
 	print_message("mode idle sent at %.3f s (scenario 2.5 s); run took %.2f s\n", t_idle, took);
 	assert_true(t_idle >= 2.5 && t_idle < 4.0);
 	assert_true(took >= 3.0 && took < 15.0);
+	/* the summary by phase, in the offline simulator's table: the one phase
+	 * (the empty "start" before it dropped), 3 s of ctl records */
+	const char *sum = strstr(out, "the live run by phase");
+	assert_non_null(sum);
+	assert_non_null(strstr(sum, "\nshort "));
+	assert_null(strstr(sum, "\nstart "));
+	assert_non_null(strstr(sum, "scenario "));
 	free(out);
 	check_recording(rec, 2.5);
 	/* a refused event: mode idle, exit 1 with the line and the reason */

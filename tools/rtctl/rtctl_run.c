@@ -5,6 +5,9 @@
  * request (scn_request) sent to rtloop at its time from the start, each
  * request and reply printed with the time it was sent.
  *
+ * At the end (or the stop), the run's summary by phase in the offline
+ * simulator's table (rtctl_phases.h), from rtloop's ctl records.
+ *
  * Invariants: events go out in file order, none before its time; a refused
  * or unanswered event, or an interrupt, ends the run after `mode idle`
  * (exit 1), so the rig is never left running a half-played experiment.
@@ -14,6 +17,7 @@
 
 #include "tools/rigsim/scenario.h"
 #include "tools/rtctl/rtctl_help.h"
+#include "tools/rtctl/rtctl_phases.h"
 #include "tools/rtctl/rtctl_rec.h"
 #include "tools/rtctl/rtctl_sock.h"
 
@@ -73,6 +77,8 @@ int rtctl_run(const struct rtctl *x, int argc, char **argv)
 	}
 	printf("rtctl run: %s: %zu events, ending at %.3f s\n", path, s.n, (double)s.end_ns * 1e-9);
 	int64_t t0 = bus_now_ns();
+	static struct rtctl_phases ph;
+	bool summary = rtctl_phases_open(&ph, x, t0) == 0;
 	static char reply[RTCTL_REPLY_MAX];
 	int rc = RTCTL_OK;
 	size_t next = 0;
@@ -90,6 +96,8 @@ int rtctl_run(const struct rtctl *x, int argc, char **argv)
 			char line[RTCTL_LINE_MAX];
 			if (e->kind == SCN_PHASE) {
 				printf("[%8.3f] phase %s\n", since_s(t0), e->text);
+				if (summary)
+					rtctl_phases_begin(&ph, e->text);
 				continue;
 			}
 			if (e->kind == SCN_END) {
@@ -117,6 +125,8 @@ int rtctl_run(const struct rtctl *x, int argc, char **argv)
 			}
 		}
 		fflush(stdout);
+		if (summary)
+			rtctl_phases_poll(&ph);
 		if (rec && rtctl_rec_poll(rec) < 0) {
 			go_idle(x, t0);
 			rc = RTCTL_FAIL;
@@ -125,6 +135,8 @@ int rtctl_run(const struct rtctl *x, int argc, char **argv)
 		if (!ended)
 			rtctl_sleep_s(POLL_S);
 	}
+	if (summary)
+		rtctl_phases_close(&ph, stdout, path, x->config_path[0] ? x->config_path : NULL);
 	if (rc == RTCTL_OK && idle_at_end && !go_idle(x, t0))
 		rc = RTCTL_FAIL;
 	scn_free(&s);
