@@ -87,7 +87,7 @@ include $(sort $(wildcard tools/*/*.mk))
 include $(sort $(wildcard tests/*.mk tests/*/*.mk))
 include mk/install.mk
 
-.PHONY: all deps check tsan check-tsan run-tests bench-bus clean
+.PHONY: all deps check tsan check-tsan run-tests bench-bus clean demo
 all: $(LIBS) $(BINS) $(TESTS_BUILT) $(BENCHES)
 
 deps:
@@ -109,6 +109,12 @@ tsan: deps
 check-tsan: $(addprefix $(TESTBIN)/,$(TSAN_TESTS))
 	@TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 		bash mk/run-tests.sh $^
+
+# The emulated rig end to end: stick-slip, then rigtune's feedback against
+# it (mk/demo.sh; about 2.5 minutes; output in build/demo).
+demo: deps
+	@$(MAKE) --no-print-directory all
+	@bash mk/demo.sh $(BIN) $(BUILD)/demo
 
 clean:
 	rm -rf build
