@@ -21,9 +21,9 @@
 #endif
 
 static const struct fit_csv_req REQ[] = {
-	{ "t_s", "t_s", 1, true, false },
-	{ "tob_nm", "tob_nm", 1, true, false },
-	{ "wob_n", "wob_n", 1, false, true },
+	{ "t_s", "t_s", 1, true, false, false },
+	{ "tob_nm", "tob_nm", 1, true, false, false },
+	{ "wob_n", "wob_n", 1, false, true, false },
 };
 
 /* Reading text must fail with "path:line: why..." (line 0: "path: why"). */
@@ -101,6 +101,35 @@ static void test_reader_reads(void **state)
 	assert_null(t.col[2]);
 	fit_csv_free(&t);
 	rf_cleanup();
+}
+
+/* An rtctl recording: notes between rows, one channel per row; the rows
+ * whose key (the bit speed here) is empty are other channels', skipped. */
+static void test_sparse_recording(void **state)
+{
+	(void)state;
+	static const struct fit_csv_req req[] = {
+		{ "t_s", "t_s", 1, true, false, false },
+		{ "omega2_rad_s", "ctl.omega2_rad_s", 1, true, false, true },
+		{ "tob_nm", "ctl.tob_nm", 1, false, true, false },
+	};
+	const char *p = rf_write("rec.csv", "# rtctl record: ...\n"
+					    "t_s,channel,xbee.omega2_rad_s,ctl.omega2_rad_s,ctl.tob_nm\n"
+					    "0.000,xbee,1.5,,\n"
+					    "0.001,ctl,,1.5,0.1\n"
+					    "# t_s=0.001500 gap xbee: no record for 0.020 s\n"
+					    "0.002,xbee,1.6,,\n"
+					    "0.002,ctl,,1.6,0.2\n"
+					    "# end: 0.002 s recorded\n");
+	struct fit_csv t;
+	char err[FIT_ERR_MAX];
+	assert_int_equal(fit_csv_read(p, req, 3, &t, err), 0);
+	assert_int_equal(t.nrows, 2);
+	assert_int_equal(t.skipped, 2);
+	assert_true(t.col[1][0] == 1.5 && t.col[1][1] == 1.6);
+	assert_true(t.col[2][1] == 0.2);
+	assert_int_equal(t.line[1], 7);
+	fit_csv_free(&t);
 }
 
 static void test_mapping(void **state)
@@ -245,6 +274,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_reader_refusals),
 		cmocka_unit_test(test_reader_reads),
+		cmocka_unit_test(test_sparse_recording),
 		cmocka_unit_test(test_mapping),
 		cmocka_unit_test(test_program),
 		cmocka_unit_test(test_missing_gnuplot),

@@ -142,6 +142,11 @@ static int row(struct reader *R, char *line, int lineno)
 	if (grow(R) < 0)
 		return -1;
 	struct fit_csv *t = R->t;
+	for (size_t i = 0; i < R->nreq; i++)
+		if (R->field_of[i] >= 0 && R->req[i].sparse_key && !*f[R->field_of[i]]) {
+			t->skipped++;
+			return 0; /* a row of another record (channel): not ours */
+		}
 	for (size_t i = 0; i < R->nreq; i++) {
 		if (R->field_of[i] < 0)
 			continue;
@@ -209,7 +214,7 @@ int fit_csv_read(const char *path, const struct fit_csv_req *req, size_t nreq,
 			have_header = 1;
 			continue;
 		}
-		if (n == 0) /* a blank line (e.g. at the end) */
+		if (n == 0 || buf[0] == '#') /* a blank line, or a note (rtctl record's) */
 			continue;
 		if ((rc = row(&R, buf, lineno)) < 0)
 			break;

@@ -7,7 +7,10 @@
  * accepted. Only the requested columns are parsed (others may hold text,
  * like rigsim's phase and mode columns); each requested field must be a
  * finite decimal number (empty fields only where the request allows them:
- * they read as NaN, rigsim's "signal not in use").
+ * they read as NaN, rigsim's "signal not in use"). Lines starting with '#'
+ * after the header are notes (rtctl record's) and skipped; a row whose
+ * sparse_key field is empty belongs to another record (rtctl record writes
+ * one channel's fields per row) and is skipped, counted in skipped.
  *
  * Invariants
  *  - All or nothing: on any refusal the table is left empty and err says
@@ -32,10 +35,14 @@ struct fit_csv_req {
 	double scale;        /* multiplies every value (to SI) */
 	bool required;       /* absent column: refusal (else col[] stays NULL) */
 	bool allow_empty;    /* empty field: NaN (else a refusal) */
+	bool sparse_key;     /* empty field: the row is another record's and is
+			      * skipped whole (rtctl's recordings: one channel's
+			      * fields per row) */
 };
 
 struct fit_csv {
 	size_t nrows;
+	size_t skipped;          /* rows of other records (sparse_key empty) */
 	size_t ncols;            /* requests */
 	double *col[FIT_CSV_MAX_COLS]; /* [nrows] per request, NULL when absent */
 	int *line;               /* [nrows] source line of each row */

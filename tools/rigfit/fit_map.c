@@ -142,6 +142,9 @@ int fit_map_read(const struct fit_map *m, const char *verb, const char *path,
 			.scale = mapped ? m->scale[q] : 1,
 			.required = cols[i].required || mapped,
 			.allow_empty = cols[i].allow_empty,
+			/* the bit speed keys a row: in a sparse recording (rtctl
+			 * record) the rows of other channels leave it empty */
+			.sparse_key = q == FQ_OMEGA2 && cols[i].required,
 		};
 	}
 	return fit_csv_read(path, req, ncols, out, err);
