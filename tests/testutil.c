@@ -190,3 +190,27 @@ void tu_die_with_parent(pid_t parent)
 	if (prctl(PR_SET_PDEATHSIG, SIGKILL) < 0 || getppid() != parent)
 		_exit(127);
 }
+
+const char *tu_file_text(const char *path)
+{
+	static char buf[1 << 17];
+	buf[0] = '\0';
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return buf;
+	size_t n = fread(buf, 1, sizeof buf - 1, f);
+	buf[n] = '\0';
+	fclose(f);
+	return buf;
+}
+
+bool tu_file_has(const char *path, const char *who, const char *what, int timeout_ms)
+{
+	for (int t = 0; t <= timeout_ms; t += 5) {
+		if (strstr(tu_file_text(path), what))
+			return true;
+		tu_sleep_ms(5);
+	}
+	fprintf(stderr, "%s's log lacks \"%s\":\n%s", who, what, tu_file_text(path));
+	return false;
+}

@@ -7,6 +7,7 @@
 #define RTRIG_TESTS_TESTUTIL_H
 
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <setjmp.h> /* cmocka needs these three first */
@@ -47,6 +48,14 @@ int tu_wait_child(pid_t pid, int timeout_ms);
  * the test process dies, even killed by a signal (no atexit runs then), so
  * no daemon outlives its test. Exits 127 if the parent is already gone. */
 void tu_die_with_parent(pid_t parent);
+
+/* A file's text (a daemon's log) in a static buffer of 128 KiB, "" when it
+ * cannot be read. */
+const char *tu_file_text(const char *path);
+
+/* Waits up to timeout_ms for what to appear in the file; on a timeout says
+ * so on stderr with the file's text (labelled who) and returns false. */
+bool tu_file_has(const char *path, const char *who, const char *what, int timeout_ms);
 
 /* Sleeps for ms milliseconds (restarting on signals). */
 void tu_sleep_ms(long ms);

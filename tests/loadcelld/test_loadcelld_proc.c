@@ -320,26 +320,12 @@ static int teardown(void **state)
 
 static const char *log_text(void)
 {
-	static char buf[1 << 17];
-	buf[0] = '\0';
-	FILE *f = fopen(fx.log, "r");
-	if (!f)
-		return buf;
-	size_t n = fread(buf, 1, sizeof buf - 1, f);
-	buf[n] = '\0';
-	fclose(f);
-	return buf;
+	return tu_file_text(fx.log);
 }
 
 static bool log_has(const char *what, int timeout_ms)
 {
-	for (int t = 0; t <= timeout_ms; t += 5) {
-		if (strstr(log_text(), what))
-			return true;
-		tu_sleep_ms(5);
-	}
-	fprintf(stderr, "loadcelld's log lacks \"%s\":\n%s", what, log_text());
-	return false;
+	return tu_file_has(fx.log, "loadcelld", what, timeout_ms);
 }
 
 static int log_count(const char *what)

@@ -47,8 +47,8 @@ void rtctl_phases_begin(struct rtctl_phases *p, const char *name)
 
 void rtctl_phases_poll(struct rtctl_phases *p)
 {
-	if (!p->ctl)
-		return;
+	if (!p->ctl || p->res.nphases == 0)
+		return; /* before the first phase began: nothing to add to */
 	struct ch_ctl_rec c;
 	uint64_t lost;
 	struct offline_phase *ph = &p->res.phases[p->res.nphases - 1];
