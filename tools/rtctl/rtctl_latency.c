@@ -95,8 +95,14 @@ int rtctl_latency(const struct rtctl *x, int argc, char **argv)
 		       total ? 100.0 * (double)cum / (double)total : 0, bar,
 		       "########################################");
 	}
-	if (count[NEDGES])
-		printf("  %-16s %12" PRIu64 " (beyond the histogram)\n", "overflow", count[NEDGES]);
+	if (count[NEDGES]) {
+		/* rtloop's overflow bin: wake-ups beyond its histogram's range,
+		 * counted in the total, so the cumulative column ends at 100 here */
+		cum += count[NEDGES];
+		printf("  %-16s %12" PRIu64 " %8.3f %8.3f (beyond the histogram)\n", "overflow",
+		       count[NEDGES], total ? 100.0 * (double)count[NEDGES] / (double)total : 0,
+		       total ? 100.0 * (double)cum / (double)total : 0);
+	}
 	const char *cy = field(reply, "cycles");
 	uint64_t cycles = cy ? strtoull(cy, NULL, 10) : 0;
 	if (cycles != total)
