@@ -11,7 +11,11 @@
 #
 # usage: mk/demo.sh BINDIR [OUTDIR]   (from the top of the tree)
 # Environment: DEMO_SCENARIO (default config/scenarios/mitigation.scn),
-# DEMO_SETS (more --set overrides for every process).
+# DEMO_SETS (--set overrides for every process; by default the channels'
+# staleness windows widened to 0.1 s: six processes and three real-time
+# threads on a laptop or a small VM see scheduling stalls longer than the
+# 13 ms the rig's own files judge by, and a demo that trips on its host
+# shows nothing of the rig; DEMO_SETS= runs with the files' windows).
 # Exit status: 0, or 1 naming the process that failed and its log.
 set -euo pipefail
 
@@ -29,10 +33,9 @@ common=(-c config/sim.ini --set "bus.instance=$inst"
 	--set "emulator.can_hub=$out/can.sock"
 	--set "servod.interface=hub:$out/can.sock" --set "loadcelld.interface=hub:$out/can.sock"
 	--set "rtloop.socket_path=$out/rtloop.sock" "${telemetry[@]}")
+demo_sets=${DEMO_SETS-rtloop.xbee_stale_s=0.1 rtloop.servo_stale_s=0.1 rtloop.loadcell_stale_s=0.1 rtloop.stepper_stale_s=0.1 loadcelld.stale_s=0.05}
 extra=()
-if [[ -n "${DEMO_SETS:-}" ]]; then
-	for s in $DEMO_SETS; do extra+=(--set "$s"); done
-fi
+for s in $demo_sets; do extra+=(--set "$s"); done
 
 pids=()
 names=()
