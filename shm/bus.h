@@ -106,11 +106,13 @@ struct bus_reader *bus_reader_open(const char *instance, const char *channel,
  * a bounded number of times, so a writer that died mid-write never hangs
  * the reader). *lost (may be NULL) receives the number of records skipped
  * because the writer lapped this reader since the previous call; the count
- * is exact: received + lost equals the writer's progress.
+ * is exact: received + lost equals the writer's progress. rec is written
+ * only when 1 is returned (a torn or lapped copy never reaches it).
  */
 int bus_reader_next(struct bus_reader *r, void *rec, uint64_t *lost);
 
-/* Copies the newest complete record. Returns 1, or 0 when there is none. */
+/* Copies the newest complete record. Returns 1, or 0 when there is none
+ * (rec untouched then). */
 int bus_reader_latest(struct bus_reader *r, void *rec);
 
 /* Heartbeat (CLOCK_MONOTONIC ns) last written by the writer. */

@@ -35,6 +35,9 @@ struct bus_reader {
 	dev_t dev;
 	ino_t ino;
 	char name[BUS_NAME_MAX];
+	/* a slot is copied here and handed to the caller only once it proved
+	 * consistent: a torn or lapped copy never reaches the caller's record */
+	uint64_t scratch[];
 };
 
 static inline void cpu_relax(void)
@@ -102,7 +105,7 @@ struct bus_reader *bus_reader_open(const char *instance, const char *channel,
 	}
 	if (bus_hdr_check(p, name, (size_t)st.st_size, record_type, record_size) < 0)
 		goto fail_map;
-	struct bus_reader *r = calloc(1, sizeof *r);
+	struct bus_reader *r = calloc(1, sizeof *r + record_size);
 	if (!r) {
 		bus_fail(ENOMEM, "bus: %s: out of memory", name);
 		goto fail_map;
@@ -132,7 +135,7 @@ struct bus_reader *bus_reader_wrap(const void *base, size_t len, const char *nam
 {
 	if (bus_hdr_check(base, name, len, record_type, record_size) < 0)
 		return NULL;
-	struct bus_reader *r = calloc(1, sizeof *r);
+	struct bus_reader *r = calloc(1, sizeof *r + record_size);
 	if (!r) {
 		bus_fail(ENOMEM, "bus: %s: out of memory", name);
 		return NULL;
@@ -149,7 +152,7 @@ enum slot_read { SLOT_OK, SLOT_EMPTY, SLOT_BUSY, SLOT_LAPPED };
  * Copies record s from its slot if the slot holds exactly it, complete.
  * On SLOT_LAPPED, *found is the sequence word seen (a newer record).
  */
-static enum slot_read slot_read(const struct bus_reader *r, uint64_t s, void *rec, uint64_t *found)
+static enum slot_read slot_read(struct bus_reader *r, uint64_t s, void *rec, uint64_t *found)
 {
 	const struct bus_slot *sl = bus_slot_at_const(r->hdr, r->slot_size, s & r->mask);
 	const uint64_t want = 2 * s + 2;
@@ -163,7 +166,7 @@ static enum slot_read slot_read(const struct bus_reader *r, uint64_t s, void *re
 			return SLOT_LAPPED;
 		}
 		if (v1 == want) {
-			char *dst = rec;
+			char *dst = (char *)r->scratch;
 			for (uint32_t i = 0; i < r->words; i++) {
 				/* R2: pairs with the writer's W2 release stores. */
 				uint64_t v = atomic_load_explicit(&sl->words[i],
@@ -173,8 +176,10 @@ static enum slot_read slot_read(const struct bus_reader *r, uint64_t s, void *re
 			/* R3: ordered after R2 by its acquire loads; if any word
 			 * came from a later record, its W1 is visible here. */
 			uint64_t v2 = atomic_load_explicit(&sl->seq, memory_order_relaxed);
-			if (v2 == v1)
+			if (v2 == v1) {
+				memcpy(rec, r->scratch, 8u * r->words);
 				return SLOT_OK;
+			}
 			if (v2 > want) {
 				*found = v2;
 				return SLOT_LAPPED;
