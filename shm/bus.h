@@ -94,7 +94,11 @@ enum bus_reader_start {
  * Attaches read-only and validates the header (magic, ABI, record type and
  * size, capacity, clock). Fails with ENOENT when no writer created it yet,
  * EAGAIN while its writer is still initialising it, EPROTO on a layout
- * mismatch, EPERM if the segment is writable by group or others.
+ * mismatch, EPERM if the segment is writable by group or others, or owned by
+ * a user the reader does not trust (neither itself nor root, and not in one
+ * of the reader's groups: a non-root reader never believes a segment another
+ * user could have planted), EACCES when the reader may not read it (not in
+ * its group).
  */
 struct bus_reader *bus_reader_open(const char *instance, const char *channel,
 				   uint32_t record_type, uint32_t record_size,

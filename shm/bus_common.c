@@ -11,7 +11,7 @@
 
 #include "bus_internal.h"
 
-static _Thread_local char errbuf[320];
+static _Thread_local char errbuf[512];
 
 const char *bus_errmsg(void)
 {
@@ -87,9 +87,10 @@ int bus_hdr_check(const struct bus_hdr *h, const char *name, size_t seg_bytes,
 	 * layout fields below are read after we see ready == 1. */
 	if (atomic_load_explicit(&h->ready, memory_order_acquire) != 1u)
 		return bus_fail(EAGAIN,
-				"bus: %s: segment not ready: its writer is initialising it "
-				"(retry) or died doing so (restart the writer)",
-				name);
+				"bus: %s: segment not ready (ready word %u, 1 once set up): its "
+				"writer is initialising it (retry) or died doing so (restart "
+				"the writer)",
+				name, atomic_load_explicit(&h->ready, memory_order_relaxed));
 	if (h->magic != BUS_MAGIC)
 		return bus_fail(EPROTO,
 				"bus: %s: not an rtrig bus segment: magic %#llx, expected %#llx "
@@ -129,13 +130,15 @@ int bus_hdr_check(const struct bus_hdr *h, const char *name, size_t seg_bytes,
 	if (h->clock_id != CLOCK_MONOTONIC)
 		return bus_fail(EPROTO,
 				"bus: %s: clock id %d in segment, %d (CLOCK_MONOTONIC) "
-				"expected",
-				name, h->clock_id, CLOCK_MONOTONIC);
+				"expected: corrupt segment, remove /dev/shm%s and restart its "
+				"writer",
+				name, h->clock_id, CLOCK_MONOTONIC, name);
 	size_t want = bus_segment_size(record_size, h->capacity);
 	if (seg_bytes < want)
 		return bus_fail(EPROTO,
-				"bus: %s: segment is %zu bytes, its header needs %zu: "
-				"truncated segment, remove /dev/shm%s and restart its writer",
-				name, seg_bytes, want, name);
+				"bus: %s: segment is %zu bytes, its header (capacity %u slots "
+				"of %u bytes) needs %zu: truncated segment or corrupt "
+				"capacity, remove /dev/shm%s and restart its writer",
+				name, seg_bytes, h->capacity, h->slot_size, want, name);
 	return 0;
 }

@@ -64,6 +64,27 @@ static void reader_init(struct bus_reader *r, const void *base, size_t len,
 							      : head;
 }
 
+/*
+ * Whose segment a reader believes. Readable is not enough: anyone may
+ * create /dev/shm/<instance>.<channel> mode 0644 before the real writer
+ * starts. Trusted: the reader's own uid, root, or a segment in one of the
+ * reader's groups (chown to a group needs membership of it, so only the
+ * rig's group can plant there: how operators in group rtrig read the rig's
+ * channels). Root trusts every owner (it could rewrite any segment anyway).
+ */
+static bool owner_trusted(const struct stat *st)
+{
+	uid_t me = geteuid();
+	if (me == 0 || st->st_uid == 0 || st->st_uid == me || st->st_gid == getegid())
+		return true;
+	gid_t g[256];
+	int n = getgroups(256, g);
+	for (int i = 0; i < n; i++)
+		if (g[i] == st->st_gid)
+			return true;
+	return false; /* getgroups failing (over 256 groups) trusts nothing more */
+}
+
 struct bus_reader *bus_reader_open(const char *instance, const char *channel,
 				   uint32_t record_type, uint32_t record_size,
 				   enum bus_reader_start start)
@@ -92,6 +113,15 @@ struct bus_reader *bus_reader_open(const char *instance, const char *channel,
 			 "bus: %s: segment mode %04o lets others write it: refusing to "
 			 "trust it (remove /dev/shm%s and restart its writer)",
 			 name, (unsigned)(st.st_mode & 07777), name);
+		goto fail_fd;
+	}
+	if (!owner_trusted(&st)) {
+		bus_fail(EPERM,
+			 "bus: %s: segment is owned by uid %u group %u, and this reader (uid %u) "
+			 "is neither that user, nor root, nor in that group: refusing a segment "
+			 "another user may have planted (remove /dev/shm%s; run the rig's programs "
+			 "as one user, or give the segments the rig's group with bus.group)",
+			 name, (unsigned)st.st_uid, (unsigned)st.st_gid, (unsigned)geteuid(), name);
 		goto fail_fd;
 	}
 	if ((size_t)st.st_size < sizeof(struct bus_hdr)) {

@@ -103,9 +103,14 @@ static int open_locked(const char *name, gid_t gid, int excl)
 	}
 	if (gid != (gid_t)-1 && st.st_gid != gid && fchown(fd, (uid_t)-1, gid) < 0) {
 		rc = bus_fail(errno,
-			      "bus: %s: cannot give the segment to group %u: %s (is this "
-			      "user a member of it?)",
-			      name, (unsigned)gid, strerror(errno));
+			      "bus: %s: cannot give the segment to group %u: %s (uid %u must "
+			      "be a member of it: add it, e.g. usermod -aG <group> <user>, "
+			      "or change bus.group)",
+			      name, (unsigned)gid, strerror(errno), (unsigned)geteuid());
+		/* an empty object is the one we just made (we hold the lock):
+		 * leave no segment of the wrong group behind */
+		if (st.st_size == 0)
+			(void)shm_unlink(name);
 		goto fail;
 	}
 	return fd;
