@@ -21,10 +21,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "rtloop/cfg.h"
 
 #define LINE_MAX_BYTES 1024 /* longer lines are refused, not truncated */
+#define SECTION_MAX 64      /* longest section name tracked (longer ones are unknown) */
+#define SECTIONS_MAX 64     /* section headers tracked for duplicates */
+#define SUBJECT_MAX 80      /* "section.key" or "[section]" named in a line's error */
 
 struct entry {
 	const struct cfg_key *k;
@@ -44,6 +48,11 @@ struct loader {
 	size_t ne;
 	const struct cfg_schema *schemas;
 	size_t nschemas;
+	char section[SECTION_MAX]; /* the reader's current [section] */
+	struct { char name[SECTION_MAX]; int line; } seen[SECTIONS_MAX];
+	size_t nseen;
+	const char *find_section, *find_key; /* cfg_line_of(): the key looked for */
+	int found_line;
 };
 
 static void failf(struct loader *L, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -167,6 +176,29 @@ static bool section_known(const struct loader *L, const char *section)
 	return false;
 }
 
+/* " rig rock ...": every section the schemas know, once each. */
+static void known_sections(const struct loader *L, char *known, size_t n)
+{
+	size_t len = 0;
+	known[0] = '\0';
+	for (size_t i = 0; i < L->ne && len + 24 < n; i++) {
+		size_t j = 0;
+		while (j < i && strcmp(L->e[j].k->section, L->e[i].k->section))
+			j++;
+		if (j == i) /* first key of its section */
+			len += (size_t)snprintf(known + len, n - len, " %s", L->e[i].k->section);
+	}
+}
+
+/* The section (other than `not`) that declares key, or NULL. */
+static const char *section_of_key(const struct loader *L, const char *key, const char *not)
+{
+	for (size_t i = 0; i < L->ne; i++)
+		if (!strcmp(L->e[i].k->key, key) && strcmp(L->e[i].k->section, not))
+			return L->e[i].k->section;
+	return NULL;
+}
+
 /* Applies one key=value from the file (line > 0) or an override (line < 0). */
 static int apply(struct loader *L, const char *section, const char *key, const char *value,
 		 int line)
@@ -174,20 +206,19 @@ static int apply(struct loader *L, const char *section, const char *key, const c
 	char at[CFG_ERR_MAX / 2];
 	where(L, line, at, sizeof at);
 	if (!*section) {
-		failf(L, "%s%s: key outside any section: put it under its [section]", at, key);
+		const char *home = section_of_key(L, key, "");
+		if (home)
+			failf(L, "%s%s: key outside any section: it is a key of [%s]: is the [%s] "
+				 "header missing above it?",
+			      at, key, home, home);
+		else
+			failf(L, "%s%s: key outside any section: put it under its [section]", at,
+			      key);
 		return 0;
 	}
 	if (!section_known(L, section)) {
-		char known[CFG_ERR_MAX / 2] = "";
-		size_t len = 0;
-		for (size_t i = 0; i < L->ne && len + 24 < sizeof known; i++) {
-			size_t j = 0;
-			while (j < i && strcmp(L->e[j].k->section, L->e[i].k->section))
-				j++;
-			if (j == i) /* first key of its section */
-				len += (size_t)snprintf(known + len, sizeof known - len, " %s",
-							L->e[i].k->section);
-		}
+		char known[CFG_ERR_MAX / 2];
+		known_sections(L, known, sizeof known);
 		failf(L, "%s[%s]: unknown section (known:%s)", at, section, known);
 		return 0;
 	}
@@ -210,8 +241,15 @@ static int apply(struct loader *L, const char *section, const char *key, const c
 		matched = true;
 	}
 	if (!matched) {
-		failf(L, "%s%s.%s: unknown key in [%s] (misspelt? `--dump-config` lists every key)",
-		      at, section, key, section);
+		const char *home = section_of_key(L, key, section);
+		if (home && line > 0)
+			failf(L, "%s%s.%s: unknown key in [%s]: it is a key of [%s]: is the [%s] "
+				 "header missing above it?",
+			      at, section, key, section, home, home);
+		else
+			failf(L, "%s%s.%s: unknown key in [%s] (misspelt? `--dump-config` lists "
+				 "every key)",
+			      at, section, key, section);
 		return 0;
 	}
 	return 1;
@@ -222,51 +260,163 @@ static int handler(void *user, const char *section, const char *name, const char
 	struct loader *L = user;
 	if (L->failed)
 		return 1; /* first error wins; let inih finish quietly */
+	if (L->find_key) { /* cfg_line_of() */
+		if (!L->found_line && !strcmp(section, L->find_section) &&
+		    !strcmp(name, L->find_key))
+			L->found_line = L->line;
+		return 1;
+	}
 	L->nkeys_seen++;
 	return apply(L, section, name, value, L->line);
 }
 
-/* inih's line reader: counts lines, refuses binary and over-long lines. */
+/* The subject a line's error names: "section.key" for a key line (its key
+ * as far as '=', ':' or a blank), "[section]" for a header, "" otherwise;
+ * printable bytes only. */
+static void line_subject(const struct loader *L, const char *s, size_t len, char *out, size_t n)
+{
+	size_t i = 0, o = 0;
+	out[0] = '\0';
+	while (i < len && (s[i] == ' ' || s[i] == '\t'))
+		i++;
+	if (i == len || s[i] == ';' || s[i] == '#' || s[i] == '\r' || s[i] == '\n')
+		return;
+	bool header = s[i] == '[';
+	if (!header && L->section[0])
+		o = (size_t)snprintf(out, n, "%s.", L->section);
+	for (; i < len && o + 1 < n; i++) {
+		unsigned char u = (unsigned char)s[i];
+		if (u < 0x20 || u >= 0x7f || (!header && (u == '=' || u == ':' || u == ' ')))
+			break;
+		out[o++] = (char)u;
+		if (header && u == ']')
+			break;
+	}
+	while (o > 0 && (out[o - 1] == ' ' || out[o - 1] == '\t'))
+		o--;
+	out[o] = '\0';
+	if (!header && L->section[0] && o > 0 && out[o - 1] == '.')
+		out[0] = '\0'; /* no key text */
+}
+
+/* "file:line: subject: " or "file:line: " to begin a line's message. */
+static void line_where(const struct loader *L, const char *s, size_t len, char *buf, size_t n)
+{
+	char subj[SUBJECT_MAX];
+	line_subject(L, s, len, subj, sizeof subj);
+	snprintf(buf, n, "%s:%d: %s%s", L->path, L->line, subj, *subj ? ": " : "");
+}
+
+/* The checks inih does not make, on one whole line (no '\0' in it): a
+ * section header must close and stand alone on its line, name a known
+ * section, and appear once; any other line that is not blank or a comment
+ * must be key = value (or key: value). Tracks the current section. */
+static void check_syntax(struct loader *L, const char *s, size_t len)
+{
+	char at[CFG_ERR_MAX / 2];
+	size_t i = 0;
+	while (i < len && (s[i] == ' ' || s[i] == '\t'))
+		i++;
+	size_t e = len;
+	while (e > i && (s[e - 1] == '\n' || s[e - 1] == '\r' || s[e - 1] == ' ' || s[e - 1] == '\t'))
+		e--;
+	if (i == e || s[i] == ';' || s[i] == '#')
+		return;
+	line_where(L, s, len, at, sizeof at);
+	if (s[i] != '[') {
+		if (!memchr(s + i, '=', e - i) && !memchr(s + i, ':', e - i))
+			failf(L, "%ssyntax error: no '=' in \"%.*s\": write key = value", at,
+			      (int)(e - i > 60 ? 60 : e - i), s + i);
+		return;
+	}
+	const char *close = memchr(s + i, ']', e - i);
+	if (!close) {
+		failf(L, "%ssyntax error: the section header has no closing ']': write [%.*s]", at,
+		      (int)(e - i - 1 > 60 ? 60 : e - i - 1), s + i + 1);
+		return;
+	}
+	const char *after = close + 1;
+	while (after < s + e && (*after == ' ' || *after == '\t'))
+		after++;
+	if (after < s + e && *after != ';' && *after != '#') {
+		failf(L, "%ssyntax error: text after the section header: put keys on lines of their "
+			 "own",
+		      at);
+		return;
+	}
+	size_t nl = (size_t)(close - (s + i + 1));
+	if (nl >= SECTION_MAX) {
+		failf(L, "%sunknown section (a name of %zu bytes)", at, nl);
+		return;
+	}
+	memcpy(L->section, s + i + 1, nl);
+	L->section[nl] = '\0';
+	if (L->find_key)
+		return; /* cfg_line_of(): the file was checked already */
+	if (!section_known(L, L->section)) {
+		char known[CFG_ERR_MAX / 2];
+		known_sections(L, known, sizeof known);
+		failf(L, "%sunknown section (known:%s)", at, known);
+		return;
+	}
+	for (size_t k = 0; k < L->nseen; k++)
+		if (!strcmp(L->seen[k].name, L->section)) {
+			failf(L, "%sduplicate section (first at line %d): merge the two into one", at,
+			      L->seen[k].line);
+			return;
+		}
+	if (L->nseen < SECTIONS_MAX) {
+		snprintf(L->seen[L->nseen].name, sizeof L->seen[L->nseen].name, "%s", L->section);
+		L->seen[L->nseen++].line = L->line;
+	}
+}
+
+/* inih's line reader: counts lines, refuses binary, over-long and
+ * malformed lines. After the first error it ends the stream: the first
+ * error is the one reported, and a line without end (/dev/zero) is never
+ * read to its end. */
 static char *reader(char *str, int num, void *stream)
 {
 	struct loader *L = stream;
+	if (L->failed)
+		return NULL;
 	char buf[LINE_MAX_BYTES + 2];
+	size_t limit = (size_t)num - 1 < LINE_MAX_BYTES ? (size_t)num - 1 : LINE_MAX_BYTES;
 	size_t n = 0;
 	int c;
 	while ((c = getc(L->f)) != EOF) {
-		if (n < sizeof buf - 1)
+		if (n < limit)
 			buf[n] = (char)c;
 		n++;
-		if (c == '\n')
+		if (c == '\n' || n > limit)
 			break;
 	}
 	if (n == 0)
 		return NULL;
 	L->line++;
-	if (L->failed)
-		goto blank;
-	size_t len = n < sizeof buf - 1 ? n : sizeof buf - 1;
-	size_t limit = (size_t)num - 1 < LINE_MAX_BYTES ? (size_t)num - 1 : LINE_MAX_BYTES;
-	if (n > limit) {
-		failf(L, "%s:%d: line is %zu bytes, longer than the %zu allowed", L->path, L->line, n,
-		      limit);
-		goto blank;
-	}
+	size_t len = n < limit ? n : limit;
+	char at[CFG_ERR_MAX / 2];
 	for (size_t i = 0; i < len; i++) {
 		unsigned char u = (unsigned char)buf[i];
 		if ((u < 0x20 && u != '\t' && u != '\r' && u != '\n') || u == 0x7f) {
-			failf(L, "%s:%d: binary data (byte 0x%02x at column %zu): not a text INI file",
-			      L->path, L->line, u, i + 1);
-			goto blank;
+			line_where(L, buf, i, at, sizeof at);
+			failf(L, "%sbinary data (byte 0x%02x at column %zu): not a text INI file", at,
+			      u, i + 1);
+			return NULL;
 		}
 	}
+	if (n > limit) {
+		line_where(L, buf, len, at, sizeof at);
+		failf(L, "%sline longer than the %zu bytes allowed: shorten it (a value this long is "
+			 "not a setting)",
+		      at, limit);
+		return NULL;
+	}
+	check_syntax(L, buf, len);
+	if (L->failed)
+		return NULL;
 	memcpy(str, buf, len);
 	str[len] = '\0';
-	return str;
-blank:
-	/* keep inih reading to the end, without further handler calls */
-	str[0] = '\n';
-	str[1] = '\0';
 	return str;
 }
 
@@ -349,6 +499,72 @@ static void check_required(struct loader *L)
 	}
 }
 
+/* Parses the file L->path into the entries (first error wins). */
+static void load_file(struct loader *L)
+{
+	const char *path = L->path;
+	L->f = fopen(path, "r");
+	if (!L->f) {
+		failf(L, "%s: cannot open: %s (the rig's configuration file given with -c, e.g. "
+			 "config/sim.ini)",
+		      path, strerror(errno));
+		return;
+	}
+	struct stat st;
+	if (fstat(fileno(L->f), &st) < 0) {
+		failf(L, "%s: cannot stat: %s", path, strerror(errno));
+	} else if (S_ISDIR(st.st_mode)) {
+		failf(L, "%s: is a directory, not a configuration file: give the .ini file in it "
+			 "(e.g. config/sim.ini)",
+		      path);
+	} else {
+		/* Our keys are one line each: a continuation line is an error. */
+		ini_allow_multiline = false;
+		int rc = ini_parse_stream(reader, L, handler, L);
+		if (ferror(L->f)) {
+			int e = errno;
+			L->failed = false; /* the read error explains what the parse saw */
+			failf(L, "%s: read error after line %d: %s", path, L->line, strerror(e));
+		} else if (rc > 0 && (!L->failed || rc < L->err_line)) {
+			L->failed = false; /* an earlier syntax error explains the rest */
+			failf(L, "%s:%d: syntax error: expected [section], key = value, or a comment "
+				 "(; or #)",
+			      path, rc);
+		} else if (rc < 0) {
+			failf(L, "%s: cannot parse (inih error %d)", path, rc);
+		}
+		if (!L->failed && L->line == 0)
+			failf(L, "%s: empty file (0 bytes): not the rig's configuration (see "
+				 "config/sim.ini)",
+			      path);
+		else if (!L->failed && L->nkeys_seen == 0)
+			failf(L, "%s: no keys at all, only comments and blank lines: empty or wrong "
+				 "file (see config/sim.ini)",
+			      path);
+	}
+	if (fclose(L->f) != 0 && !L->failed)
+		failf(L, "%s: close: %s", path, strerror(errno));
+	L->f = NULL;
+}
+
+/* cfg_line_of(): the first line of a file already loaded that sets
+ * section.key, 0 when none does (or the file cannot be read again). */
+int cfg_line_of(const char *path, const char *section, const char *key)
+{
+	char err[CFG_ERR_MAX];
+	struct loader L = { .path = path, .err = err, .find_section = section, .find_key = key };
+	if (!path)
+		return 0;
+	L.f = fopen(path, "r");
+	if (!L.f)
+		return 0;
+	ini_allow_multiline = false;
+	(void)ini_parse_stream(reader, &L, handler, &L);
+	int line = L.found_line;
+	(void)fclose(L.f); /* read-only: nothing to lose */
+	return line;
+}
+
 int cfg_load(const char *path, const struct cfg_schema *schemas, size_t nschemas,
 	     const char *const *overrides, size_t nover, char err[CFG_ERR_MAX])
 {
@@ -357,30 +573,8 @@ int cfg_load(const char *path, const struct cfg_schema *schemas, size_t nschemas
 	if (build_entries(&L, schemas, nschemas) < 0)
 		return -1;
 	apply_defaults(&L);
-	if (path && !L.failed) {
-		L.f = fopen(path, "r");
-		if (!L.f) {
-			failf(&L, "%s: cannot open: %s", path, strerror(errno));
-		} else {
-			/* Our keys are one line each: a continuation line is an error. */
-			ini_allow_multiline = false;
-			int rc = ini_parse_stream(reader, &L, handler, &L);
-			if (ferror(L.f))
-				failf(&L, "%s: read error: %s", path, strerror(errno));
-			fclose(L.f);
-			if (rc > 0 && (!L.failed || rc < L.err_line)) {
-				L.failed = false; /* an earlier syntax error explains the rest */
-				failf(&L, "%s:%d: syntax error: expected [section], key = value, or a "
-					  "comment (; or #)",
-				      path, rc);
-			} else if (rc < 0) {
-				failf(&L, "%s: cannot parse (inih error %d)", path, rc);
-			}
-			if (!L.failed && L.nkeys_seen == 0)
-				failf(&L, "%s: no keys at all: empty or wrong file (see config/sim.ini)",
-				      path);
-		}
-	}
+	if (path && !L.failed)
+		load_file(&L);
 	for (size_t i = 0; i < nover && !L.failed; i++)
 		apply_override(&L, overrides[i]);
 	check_required(&L);
@@ -484,4 +678,42 @@ void cfg_write(FILE *out, const struct cfg_schema *schemas, size_t nschemas)
 			fputc('\n', out);
 		}
 	}
+}
+
+void cfg_explain(char err[CFG_ERR_MAX], const char *path, const char *const *ov, size_t nov,
+		 const char *why)
+{
+	char text[CFG_ERR_MAX];
+	snprintf(text, sizeof text, "%s", why); /* why may be err itself */
+	const char *file = path ? path : "(defaults)";
+	int line = 0;
+	for (const char *p = text; *p && !line; p++) {
+		if (!(*p >= 'a' && *p <= 'z') || (p > text && (p[-1] == '_' || p[-1] == '.' ||
+							      (p[-1] >= 'a' && p[-1] <= 'z') ||
+							      (p[-1] >= '0' && p[-1] <= '9'))))
+			continue;
+		size_t sl = strspn(p, "abcdefghijklmnopqrstuvwxyz0123456789_");
+		if (p[sl] != '.' || !(p[sl + 1] >= 'a' && p[sl + 1] <= 'z'))
+			continue;
+		size_t kl = strspn(p + sl + 1, "abcdefghijklmnopqrstuvwxyz0123456789_");
+		char section[SECTION_MAX], key[SECTION_MAX];
+		if (sl >= sizeof section || kl >= sizeof key)
+			continue;
+		memcpy(section, p, sl);
+		section[sl] = '\0';
+		memcpy(key, p + sl + 1, kl);
+		key[kl] = '\0';
+		bool overridden = false;
+		for (size_t i = 0; i < nov; i++)
+			if (!strncmp(ov[i], p, sl + 1 + kl) && ov[i][sl + 1 + kl] == '=')
+				overridden = true;
+		if (overridden)
+			break; /* the value came from --set: no line of the file to name */
+		line = cfg_line_of(path, section, key);
+		p += sl + kl;
+	}
+	if (line > 0)
+		snprintf(err, CFG_ERR_MAX, "%.200s:%d: %.290s", file, line, text);
+	else
+		snprintf(err, CFG_ERR_MAX, "%.200s: %.300s", file, text);
 }

@@ -67,6 +67,19 @@ int cfg_load(const char *path, const struct cfg_schema *schemas, size_t nschemas
 int cfg_apply(const struct cfg_schema *schemas, size_t nschemas, const char *const *overrides,
 	      size_t nover, char err[CFG_ERR_MAX]);
 
+/* The first line of `path` that sets section.key, or 0 (none, or the file
+ * cannot be read). For messages about a file cfg_load() accepted. */
+int cfg_line_of(const char *path, const char *section, const char *key);
+
+/*
+ * A cross-field problem `why` found after cfg_load() accepted the file,
+ * naming keys as "section.key": writes "FILE:LINE: why" into err with the
+ * line of the first named key the file sets, or "FILE: why" when the file
+ * sets none of them or an override (ov) set it (path NULL: "(defaults)").
+ */
+void cfg_explain(char err[CFG_ERR_MAX], const char *path, const char *const *ov, size_t nov,
+		 const char *why);
+
 /* Applies only the defaults (tests, offline tools). 0 or -1 as above. */
 int cfg_defaults(const struct cfg_schema *schemas, size_t nschemas, char err[CFG_ERR_MAX]);
 

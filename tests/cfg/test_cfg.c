@@ -127,13 +127,20 @@ static void test_refusals_name_file_line_key(void **state)
 	expect_refused("[xbeed]\ndevice = /dev/a-very-long-device-name\n", 2, "xbeed.device",
 		       "at most 15 bytes");
 	expect_refused(OK_DEVICE "[rig]\nj2 = 1\n", 4, "rig.j2", "unknown key");
-	expect_refused(OK_DEVICE "[servo]\nx = 1\n", 4, "[servo]", "unknown section");
+	expect_refused(OK_DEVICE "[servo]\nx = 1\n", 3, "[servo]", "unknown section");
+	expect_refused(OK_DEVICE "[servo]\n", 3, "[servo]", "unknown section"); /* no key in it */
+	expect_refused(OK_DEVICE "[rig]\nj2_kgm2 = 1\n[xbeed]\n", 5, "[xbeed]",
+		       "duplicate section (first at line 1)");
+	expect_refused(OK_DEVICE "[rig] j2_kgm2 = 1\n", 3, "[rig]", "text after the section header");
+	expect_refused(OK_DEVICE "[rig]\nwob_max_n = 1\n", 4, "rig.wob_max_n: unknown key in [rig]",
+		       "it is a key of [safety]: is the [safety] header missing");
 	expect_refused(OK_DEVICE "[safety]\nwob_max_n = 1\n\nwob_max_n = 2\n", 6,
 		       "safety.wob_max_n", "duplicate key (first set at line 4)");
 	expect_refused("wob_max_n = 1\n" OK_DEVICE, 1, "wob_max_n", "outside any section");
-	expect_refused(OK_DEVICE "[safety]\nthis line has no equals sign\n", 4, NULL,
-		       "syntax error");
-	expect_refused(OK_DEVICE "[safety\nwob_max_n = 1\n", 3, NULL, "syntax error");
+	expect_refused(OK_DEVICE "[safety]\nthis line has no equals sign\n", 4, "safety.this: ",
+		       "syntax error: no '=' in \"this line has no equals sign\"");
+	expect_refused(OK_DEVICE "[safety\nwob_max_n = 1\n", 3, "[safety: ",
+		       "syntax error: the section header has no closing ']': write [safety]");
 	expect_refused(OK_DEVICE "[safety]\nwob_max_n = 1\n  2\n", 5, NULL, "syntax error");
 	expect_refused("[telemetry]\nbits = 8\n", 0, "xbeed.device", "required key missing");
 }
@@ -145,17 +152,39 @@ static void test_binary_long_and_empty_files(void **state)
 	write_file(junk, sizeof junk - 1);
 	assert_int_equal(cfg_load(path, &schema, 1, NULL, 0, err), -1);
 	unlink(path);
-	assert_non_null(strstr(err, ":4: binary data (byte 0x00 at column 4)"));
+	assert_non_null(strstr(err, ":4: safety.wob: binary data (byte 0x00 at column 4)"));
 
 	char big[4096];
 	snprintf(big, sizeof big, OK_DEVICE "[safety]\nwob_max_n = 1%02000d\n", 0);
-	expect_refused(big, 4, NULL, "longer than the");
+	expect_refused(big, 4, "safety.wob_max_n: ", "longer than the");
 
-	expect_refused("", 0, NULL, "no keys at all");
+	expect_refused("", 0, NULL, "empty file (0 bytes)");
 	expect_refused("; only a comment\n\n", 0, NULL, "no keys at all");
 
 	assert_int_equal(cfg_load("/nonexistent/rig.ini", &schema, 1, NULL, 0, err), -1);
 	assert_non_null(strstr(err, "/nonexistent/rig.ini: cannot open: No such file"));
+	assert_int_equal(cfg_load("/tmp", &schema, 1, NULL, 0, err), -1);
+	assert_non_null(strstr(err, "/tmp: is a directory, not a configuration file"));
+	/* a line without end is not read to its end */
+	assert_int_equal(cfg_load("/dev/zero", &schema, 1, NULL, 0, err), -1);
+	assert_non_null(strstr(err, "/dev/zero:1: binary data (byte 0x00 at column 1)"));
+}
+
+/* A cross-field problem names the line of the first key the file sets. */
+static void test_explain_names_the_line(void **state)
+{
+	(void)state;
+	write_file(OK_DEVICE "[safety]\n\nwob_max_n = 5\n", strlen(OK_DEVICE) + 24);
+	cfg_explain(err, path, NULL, 0, "rig.j2_kgm2 must exceed safety.wob_max_n / 1000");
+	assert_true(strstr(err, ":5: rig.j2_kgm2 must exceed") != NULL);
+	const char *ov[] = { "rig.j2_kgm2=1" };
+	cfg_explain(err, path, ov, 1, "rig.j2_kgm2 must exceed safety.wob_max_n / 1000");
+	assert_true(strstr(err, ".ini: rig.j2_kgm2 must exceed") != NULL); /* from --set */
+	cfg_explain(err, path, NULL, 0, "plant.step_s: 0.001 s is too long");
+	assert_true(strstr(err, ".ini: plant.step_s: 0.001 s") != NULL); /* not in the file */
+	unlink(path);
+	cfg_explain(err, NULL, NULL, 0, "x");
+	assert_string_equal(err, "(defaults): x");
 }
 
 static void test_bad_overrides(void **state)
@@ -265,6 +294,7 @@ int main(void)
 		cmocka_unit_test(test_bool_forms),
 		cmocka_unit_test(test_refusals_name_file_line_key),
 		cmocka_unit_test(test_binary_long_and_empty_files),
+		cmocka_unit_test(test_explain_names_the_line),
 		cmocka_unit_test(test_bad_overrides),
 		cmocka_unit_test(test_write_then_load_round_trips),
 		cmocka_unit_test(test_apply_changes_only_what_it_names),

@@ -73,7 +73,7 @@ static void test_config_errors_exit_2_with_file_and_line(void **state)
 		{ "[rtloop]\ncpu = 1\ncpu = 2\n", ":3: rtloop.cpu: duplicate key" },
 		{ "[rock]\nmu = -1\n", ":2: rock.mu: expected a number in 0..100" },
 		{ "[control]\nwob_kp_m_s_per_n = 2\n", ":2: control.wob_kp_m_s_per_n: expected" },
-		{ "[rtlop]\npriority = 1\n", ":2: [rtlop]: unknown section" }, /* at its first key */
+		{ "[rtlop]\npriority = 1\n", ":1: [rtlop]: unknown section" }, /* at its header */
 		{ "[control]\nwob_min_n = 200\n", ": control.wob_min_n must be below control.wob_max_n" },
 		{ "[bus]\ncmd_capacity = 1000\n", ": bus.cmd_capacity: 1000 is not a power of two" },
 		{ "[rtloop]\nsocket_group = nosuchgroup-rtd\n",
