@@ -1,7 +1,8 @@
 # mk/install.mk - `make install`: the programs, the rig's configuration
 # files, the scenarios, the systemd units (generated from config/systemd/
-# *.in with the installed paths), tmpfiles.d and sysusers.d entries, and the
-# README. Honours PREFIX (default /usr/local) and DESTDIR; SYSCONFDIR is
+# *.in with the installed paths), tmpfiles.d and sysusers.d entries, the
+# udev rules giving group rtrig the rig's devices (config/udev/*.rules), and
+# the README. Honours PREFIX (default /usr/local) and DESTDIR; SYSCONFDIR is
 # /etc for PREFIX=/usr, else PREFIX/etc.
 #
 # The installed configurations are config/sim.ini and config/rig.ini with
@@ -14,12 +15,13 @@ BINDIR := $(PREFIX)/bin
 UNITDIR := $(PREFIX)/lib/systemd/system
 TMPFILESDIR := $(PREFIX)/lib/tmpfiles.d
 SYSUSERSDIR := $(PREFIX)/lib/sysusers.d
+UDEVRULESDIR := $(PREFIX)/lib/udev/rules.d
 DATADIR := $(PREFIX)/share/rtrig
 DOCDIR := $(PREFIX)/share/doc/rtrig
 
 UNIT_IN := $(wildcard config/systemd/*.in)
 UNIT_SED := -e 's|@BINDIR@|$(BINDIR)|g' -e 's|@SYSCONFDIR@|$(SYSCONFDIR)|g' \
-	-e 's|@DOCDIR@|$(DOCDIR)|g'
+	-e 's|@DOCDIR@|$(DOCDIR)|g' -e 's|@UDEVRULESDIR@|$(UDEVRULESDIR)|g'
 GROUP_SED := -e 's|^socket_group =.*|socket_group = rtrig|' -e 's|^group =.*|group = rtrig|'
 
 .PHONY: install
@@ -27,7 +29,7 @@ install: $(BINS)
 	$(say) INSTALL $(DESTDIR)$(PREFIX)
 	$(Q)install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(SYSCONFDIR)/rtrig $(DESTDIR)$(UNITDIR) \
 		$(DESTDIR)$(TMPFILESDIR) $(DESTDIR)$(SYSUSERSDIR) $(DESTDIR)$(DATADIR)/scenarios \
-		$(DESTDIR)$(DOCDIR)
+		$(DESTDIR)$(DOCDIR) $(DESTDIR)$(UDEVRULESDIR)
 	$(Q)install -m 0755 $(BINS) $(DESTDIR)$(BINDIR)/
 	$(Q)for f in config/sim.ini config/rig.ini; do \
 		sed $(GROUP_SED) $$f > $(DESTDIR)$(SYSCONFDIR)/rtrig/$$(basename $$f) && \
@@ -38,4 +40,5 @@ install: $(BINS)
 		chmod 0644 $(DESTDIR)$(UNITDIR)/$$(basename $$f .in) || exit 1; done
 	$(Q)install -m 0644 config/systemd/rtrig.tmpfiles $(DESTDIR)$(TMPFILESDIR)/rtrig.conf
 	$(Q)install -m 0644 config/systemd/rtrig.sysusers $(DESTDIR)$(SYSUSERSDIR)/rtrig.conf
+	$(Q)install -m 0644 config/udev/*.rules $(DESTDIR)$(UDEVRULESDIR)/
 	$(Q)install -m 0644 README.md $(DESTDIR)$(DOCDIR)/
