@@ -17,6 +17,7 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#include <sys/types.h>
 
 #define GPIO_ERR_MAX 256
 
@@ -51,9 +52,10 @@ int gpio_port_open_hw(struct gpio_port *p, const struct gpio_hw_cfg *cfg, const 
 		      char err[GPIO_ERR_MAX]);
 
 /* Opens the virtual chip of a bus instance (rigsim must run), the outputs at
- * initial_out (GPIO_OUT_* levels) from the first record on. 0 or -1. */
-int gpio_port_open_virtual(struct gpio_port *p, const char *instance, uint32_t initial_out,
-			   char err[GPIO_ERR_MAX]);
+ * initial_out (GPIO_OUT_* levels) from the first record on; the outputs'
+ * segment in group gid ((gid_t)-1: the process's own; bus.group). 0 or -1. */
+int gpio_port_open_virtual(struct gpio_port *p, const char *instance, gid_t gid,
+			   uint32_t initial_out, char err[GPIO_ERR_MAX]);
 
 static inline int gpio_port_set(struct gpio_port *p, uint32_t outputs, int64_t now_ns)
 {

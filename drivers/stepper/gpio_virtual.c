@@ -49,15 +49,15 @@ static void vclose(struct gpio_port *p)
 
 static const struct gpio_port_ops vops = { vset, vget, vclose };
 
-int gpio_port_open_virtual(struct gpio_port *p, const char *instance, uint32_t initial_out,
-			   char err[GPIO_ERR_MAX])
+int gpio_port_open_virtual(struct gpio_port *p, const char *instance, gid_t gid,
+			   uint32_t initial_out, char err[GPIO_ERR_MAX])
 {
 	struct vport *v = calloc(1, sizeof *v);
 	if (!v) {
 		snprintf(err, GPIO_ERR_MAX, "virtual GPIO: out of memory");
 		return -1;
 	}
-	struct bus_writer_opts o = { .capacity = GPIO_OUT_CAPACITY, .gid = (gid_t)-1 };
+	struct bus_writer_opts o = { .capacity = GPIO_OUT_CAPACITY, .gid = gid };
 	v->out = bus_writer_open(instance, CH_GPIO_OUT, CH_TYPE_GPIO_OUT,
 				 sizeof(struct ch_gpio_out_rec), &o);
 	if (!v->out) {

@@ -63,7 +63,7 @@ int stepperd_port_open(struct gpio_port *p, const struct stepperd_config *c, int
 	if (s->gpio == STEPPERD_GPIO_VIRTUAL) {
 		if (wait_gpio_in(c->off.rtl.bus.instance, s->attach_timeout_s, stop_fd, err) < 0)
 			return -1;
-		if (gpio_port_open_virtual(p, c->off.rtl.bus.instance, initial, gerr) < 0) {
+		if (gpio_port_open_virtual(p, c->off.rtl.bus.instance, c->bus_gid, initial, gerr) < 0) {
 			snprintf(err, STEPPERD_ERR_MAX, "%s", gerr);
 			return -1;
 		}

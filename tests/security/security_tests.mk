@@ -11,3 +11,10 @@ SEC_RTD_SRC := tests/rtloopd/rtd_harness.c tests/rtloopd/rtd_proc.c
 $(eval $(call test_prog,test_sec_socket,tests/security/test_sec_socket.c $(SEC_RTD_SRC),$(RTLOOP_LIBS),$(RTLOOP_LDLIBS)))
 $(TESTBIN)/test_sec_socket: | $(RTLOOP)
 TESTS += test_sec_socket
+
+$(eval $(call test_prog,test_sec_rig,tests/security/test_sec_rig.c tests/rig/rig_harness.c,$(EMU_LIBS),$(EMU_LDLIBS)))
+TESTS += test_sec_rig
+$(TESTBIN)/test_sec_rig: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD) $(LOADCELLD)
+$(OBJ)/tests/security/test_sec_rig.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
+	-DLOADCELLD_BIN='"$(LOADCELLD)"'

@@ -38,7 +38,7 @@ static void test_virtual_chip_loses_no_edge(void **state)
 	struct bus_writer *in = emulator_inputs(inst);
 	struct gpio_port port;
 	char err[GPIO_ERR_MAX];
-	if (gpio_port_open_virtual(&port, inst, 0, err) < 0)
+	if (gpio_port_open_virtual(&port, inst, (gid_t)-1, 0, err) < 0)
 		fail_msg("%s", err);
 	struct bus_reader *out = bus_reader_open(inst, CH_GPIO_OUT, CH_TYPE_GPIO_OUT,
 						 sizeof(struct ch_gpio_out_rec), BUS_FROM_OLDEST);
@@ -101,7 +101,7 @@ static void test_virtual_calls_make_no_syscall(void **state)
 	if (pid == 0) {
 		struct gpio_port port;
 		char err[GPIO_ERR_MAX];
-		if (gpio_port_open_virtual(&port, inst, 0, err) < 0)
+		if (gpio_port_open_virtual(&port, inst, (gid_t)-1, 0, err) < 0)
 			syscall(SYS_exit, 2);
 		if (prctl(PR_SET_SECCOMP, SECCOMP_MODE_STRICT) != 0)
 			syscall(SYS_exit, 3);
@@ -125,7 +125,7 @@ static void test_virtual_needs_the_emulator(void **state)
 	tu_cleanup_channel(inst, CH_GPIO_OUT);
 	struct gpio_port port;
 	char err[GPIO_ERR_MAX];
-	assert_int_equal(gpio_port_open_virtual(&port, inst, 0, err), -1);
+	assert_int_equal(gpio_port_open_virtual(&port, inst, (gid_t)-1, 0, err), -1);
 	assert_non_null(strstr(err, "start rigsim first"));
 }
 
