@@ -13,11 +13,17 @@ FUZZ_DIR := $(BUILD)/fuzz
 
 FUZZ_xbee_SRC := tests/fuzz/fuzz_xbee.c $(XBEE_CODEC_SRC)
 FUZZ_xbee_LIBS := -lm
-FUZZ_can_SRC := tests/fuzz/fuzz_can.c $(SERVO_CODEC_SRC) $(LOADCELL_CODEC_SRC) drivers/can/can_error.c
-FUZZ_can_LIBS := -lm
+FUZZ_can_SRC := tests/fuzz/fuzz_can.c $(SERVO_CODEC_SRC) $(LOADCELL_CODEC_SRC) drivers/can/can_error.c \
+	drivers/servo/drive_emu.c $(SERVOD_PURE_SRC) drivers/loadcell/loadcelld_schema.c rtloop/cfg.c
+FUZZ_can_LIBS := -linih -lm
 FUZZ_cfg_SRC := tests/fuzz/fuzz_cfg.c rtloop/cfg.c $(PLANT_SRC) $(CONTROL_SRC) $(RIGSIM_SRC)
 FUZZ_cfg_LIBS := -linih -lm
-FUZZ_TARGETS := xbee can cfg
+FUZZ_sock_SRC := tests/fuzz/fuzz_sock.c $(sort rtloop/sock_parse.c rtloop/rtloop_cmds.c \
+	rtloop/rtloop_report.c rtloop/rtloop_mbox.c rtloop/rt_thread.c rtloop/rt_hist.c \
+	rtloop/rt_snap.c rtloop/rt_proc.c shm/bus_common.c shm/bus_reader.c rtloop/cfg.c rtloop/rtloop_schema.c $(PLANT_SRC) $(CONTROL_SRC) \
+	$(RIGSIM_SRC))
+FUZZ_sock_LIBS := -linih -lm
+FUZZ_TARGETS := xbee can cfg sock
 
 $(FUZZ_DIR)/fuzz_%: FORCE_FUZZ
 	@mkdir -p $(@D)
@@ -27,22 +33,26 @@ $(FUZZ_DIR)/fuzz_%: FORCE_FUZZ
 .PHONY: fuzz fuzz-long FORCE_FUZZ
 FORCE_FUZZ:
 
+# One target: $(call fuzz_run,TARGET,LIBFUZZER-OPTIONS). Prints the runs,
+# the executions per second and the wall time; fails on any finding
+# (crash, leak, UBSan report, a property's abort) or a lost process.
+define fuzz_run
+	mkdir -p $(FUZZ_DIR)/corpus-$(1) $(FUZZ_DIR)/artifacts; \
+	echo "=== fuzz_$(1): $(2)"; \
+	t0=$$(date +%s.%N); \
+	$(FUZZ_DIR)/fuzz_$(1) $(2) -print_final_stats=1 \
+		-artifact_prefix=$(FUZZ_DIR)/artifacts/$(1)- \
+		$(FUZZ_DIR)/corpus-$(1) tests/fuzz/corpus/$(1) > $(FUZZ_DIR)/fuzz_$(1).log 2>&1; \
+	rc=$$?; \
+	grep -E 'stat::number_of_executed_units|stat::average_exec_per_sec|ERROR|SUMMARY|check failed|Done' \
+		$(FUZZ_DIR)/fuzz_$(1).log; \
+	awk -v t0=$$t0 -v t1=$$(date +%s.%N) 'BEGIN { printf "    wall %.1f s\n", t1 - t0 }'; \
+	if [ $$rc -ne 0 ]; then echo "fuzz_$(1): FAILED (exit $$rc; $(FUZZ_DIR)/fuzz_$(1).log," \
+		"inputs in $(FUZZ_DIR)/artifacts/)"; exit 1; fi;
+endef
+
 fuzz: $(addprefix $(FUZZ_DIR)/fuzz_,$(FUZZ_TARGETS))
-	@set -e; for t in $(FUZZ_TARGETS); do \
-		mkdir -p $(FUZZ_DIR)/corpus-$$t; \
-		echo "=== fuzz_$$t for $(FUZZ_SECONDS) s"; \
-		$(FUZZ_DIR)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
-			$(FUZZ_DIR)/corpus-$$t tests/fuzz/corpus/$$t 2>&1 | \
-			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|Done' ; \
-		test $${PIPESTATUS[0]} -eq 0; \
-	done
+	@$(foreach t,$(FUZZ_TARGETS),$(call fuzz_run,$(t),-max_total_time=$(FUZZ_SECONDS)))
 
 fuzz-long: $(addprefix $(FUZZ_DIR)/fuzz_,$(FUZZ_TARGETS))
-	@set -e; for t in $(FUZZ_TARGETS); do \
-		mkdir -p $(FUZZ_DIR)/corpus-$$t; \
-		echo "=== fuzz_$$t for $(FUZZ_LONG_RUNS) runs"; \
-		$(FUZZ_DIR)/fuzz_$$t -runs=$(FUZZ_LONG_RUNS) -print_final_stats=1 \
-			$(FUZZ_DIR)/corpus-$$t tests/fuzz/corpus/$$t 2>&1 | \
-			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|Done' ; \
-		test $${PIPESTATUS[0]} -eq 0; \
-	done
+	@$(foreach t,$(FUZZ_TARGETS),$(call fuzz_run,$(t),-runs=$(FUZZ_LONG_RUNS)))
