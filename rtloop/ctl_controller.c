@@ -153,6 +153,7 @@ static double step_dt(struct ctl_controller *c, int64_t t_ns)
 	int64_t t = t_ns > c->t_ns ? t_ns : c->t_ns;
 	double dt = (double)(t - c->t_ns) * 1e-9;
 	c->t_ns = t;
+	c->stalled = c->p.safety.stall_trip_s > 0 && dt >= c->p.safety.stall_trip_s;
 	return dt > 10 * period ? 10 * period : dt;
 }
 
@@ -329,6 +330,7 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 		.omega_cmd_rad_s = omega,
 		.windup_rad = c->wu.w_rad,
 		.estop = c->estop_now,
+		.stalled = c->stalled,
 	};
 	memcpy(si.chan, c->chan, sizeof si.chan);
 	uint32_t alarms = 0;

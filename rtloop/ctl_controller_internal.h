@@ -57,6 +57,7 @@ struct ctl_controller {
 	uint32_t tare_seq;           /* tare requests accepted (cmd.tare_seq) */
 
 	bool started;
+	bool stalled;                /* this step came safety.stall_trip_s or more after the last */
 	int64_t t_ns; /* this cycle (never decreasing) */
 };
 

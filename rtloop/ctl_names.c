@@ -55,6 +55,7 @@ static const char *const cause_names[CTL_CAUSE_COUNT] = {
 	[CTL_CAUSE_STALE_SERVO] = "servo-stale",
 	[CTL_CAUSE_STALE_LOADCELL] = "loadcell-stale",
 	[CTL_CAUSE_STALE_STEPPER] = "stepper-stale",
+	[CTL_CAUSE_STALL] = "control-stall",
 };
 
 static const char *const cause_texts[CTL_CAUSE_COUNT] = {
@@ -75,6 +76,7 @@ static const char *const cause_texts[CTL_CAUSE_COUNT] = {
 	[CTL_CAUSE_STALE_SERVO] = "top-drive channel (servo) is stale",
 	[CTL_CAUSE_STALE_LOADCELL] = "load-cell channel is stale",
 	[CTL_CAUSE_STALE_STEPPER] = "feed channel (stepper) is stale",
+	[CTL_CAUSE_STALL] = "the control cycle stalled (the drivers stopped the rig on their own)",
 };
 
 static const char *const refusal_names[] = {

@@ -173,6 +173,10 @@ static const struct cfg_key keys[] = {
 	KD(safety, stop_ramp_rad_s2, "10", "rad/s^2", 0.001, 10000,
 	   "top-drive deceleration after a trip"),
 	KD(safety, sss_window_s, "5", "s", 0.001, 3600, "stick-slip severity sliding window"),
+	KD(safety, stall_trip_s, "0.05", "s", 0, 10,
+	   "trip (outside idle) when a control cycle runs this long after the previous one (a "
+	   "hung or stopped rtloop): the drivers have stopped the rig on their own by then, so "
+	   "the controller must not drive on; at most the drivers' cmd_stale_s; 0: off"),
 	KD(safety, sss_alarm, "1", "", 0, 1000, "alarm when SSS exceeds this"),
 };
 

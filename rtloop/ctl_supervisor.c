@@ -21,6 +21,8 @@ uint32_t ctl_supervisor_conditions(const struct ctl_safety_params *p, const stru
 	uint32_t c = 0;
 	if (in->estop)
 		c |= B(CTL_CAUSE_ESTOP);
+	if (in->stalled)
+		c |= B(CTL_CAUSE_STALL);
 	if (in->chan[CTL_CHAN_STEPPER] == CTL_FRESH) {
 		bool feeding = in->feed_m_s > 0, retracting = in->feed_m_s < 0;
 		if (in->limit_lower && feeding)
@@ -60,7 +62,7 @@ uint32_t ctl_supervisor_gate(const struct ctl_safety_params *p, enum ctl_mode mo
 		     B(CTL_CAUSE_TRAVEL) | B(CTL_CAUSE_WOB) | B(CTL_CAUSE_TOB) |
 		     B(CTL_CAUSE_TOP_SPEED) | B(CTL_CAUSE_WINDUP);
 	if (mode != CTL_MODE_IDLE)
-		g |= chan_bits(CTL_CHAN_SERVO) | chan_bits(CTL_CHAN_LOADCELL) |
+		g |= B(CTL_CAUSE_STALL) | chan_bits(CTL_CHAN_SERVO) | chan_bits(CTL_CHAN_LOADCELL) |
 		     chan_bits(CTL_CHAN_STEPPER);
 	if ((p->xbee_loss == CTL_XBEE_LOSS_TRIP_FEEDBACK && mode == CTL_MODE_FEEDBACK) ||
 	    (p->xbee_loss == CTL_XBEE_LOSS_TRIP_ACTIVE && mode != CTL_MODE_IDLE))

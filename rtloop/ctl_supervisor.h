@@ -58,6 +58,7 @@ struct ctl_sup_in {
 	double omega_cmd_rad_s;   /* top-drive command (for the record) */
 	double windup_rad;        /* windup estimate */
 	bool estop;               /* e-stop requested this cycle */
+	bool stalled;             /* this cycle came stall_trip_s or more after the last */
 };
 
 struct ctl_trip_record {

@@ -71,6 +71,7 @@ enum ctl_cause {
 	CTL_CAUSE_STALE_SERVO,
 	CTL_CAUSE_STALE_LOADCELL,
 	CTL_CAUSE_STALE_STEPPER,
+	CTL_CAUSE_STALL,          /* the control cycle itself stalled past safety.stall_trip_s */
 	CTL_CAUSE_COUNT
 };
 

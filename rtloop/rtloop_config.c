@@ -59,6 +59,18 @@ static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
 		}
 		c->window_ns[ch] = llround(w * 1e9);
 	}
+	/* a stall the drivers acted on must trip rtloop (ctl_params.h) */
+	const double stall = c->off.ctl.safety.stall_trip_s;
+	const double drv = fmin(c->off.stepperd.cmd_stale_s, c->off.servod.cmd_stale_s);
+	if (stall > drv) {
+		snprintf(err, CFG_ERR_MAX,
+			 "%s: safety.stall_trip_s: %g s is longer than the drivers' cmd staleness "
+			 "(stepperd.cmd_stale_s, servod.cmd_stale_s: %g s): after such a stall they "
+			 "have stopped the rig on their own and rtloop would drive on unaware; make it "
+			 "at most %g s",
+			 f, stall, drv, drv);
+		return -1;
+	}
 	if (rt_group_of_key(f, "rtloop.socket_group", c->off.rtl.rt.socket_group, &c->socket_gid, err,
 			    CFG_ERR_MAX) < 0)
 		return -1;

@@ -71,6 +71,31 @@ static int realtime_checks(struct daemon *d)
 			       true);
 }
 
+/* A restart (the channel holds our predecessor's records): the position
+ * continues from its last one (stepperd.restore_position). Before the
+ * pulse thread starts, so the generator's count is ours alone. */
+static void restore_position(struct daemon *d)
+{
+	const struct stepperd_config *c = d->cfg;
+	struct ch_stepper_rec last;
+	if (bus_reader_latest(d->self, &last) != 1)
+		return; /* a new channel: the count starts at 0 */
+	if (!c->off.stepperd.restore_position) {
+		fprintf(stderr,
+			"stepperd: restarted (epoch %u): counting the position from 0 where the "
+			"carriage stands (stepperd.restore_position = false; it was %.6f m)\n",
+			bus_reader_epoch(d->self), last.pos_m);
+		return;
+	}
+	dda_init(&d->pulse->dda, &c->pulse.dda, last.pos_steps);
+	fprintf(stderr,
+		"stepperd: restarted (epoch %u): carriage position %.6f m (%lld microsteps) continued "
+		"from the last record of epoch %u, %.3f s old; re-zero if the carriage was moved "
+		"meanwhile\n",
+		bus_reader_epoch(d->self), last.pos_m, (long long)last.pos_steps, last.h.epoch,
+		(double)(bus_now_ns() - last.h.t_ns) * 1e-9);
+}
+
 /* Steps 3 and 4; 0 or -1 (message printed). */
 static int open_io(struct daemon *d)
 {
@@ -105,6 +130,7 @@ static int open_io(struct daemon *d)
 		fprintf(stderr, "stepperd: %s\n", bus_errmsg());
 		return -1;
 	}
+	restore_position(d);
 	d->pulse->out = d->out;
 	return 0;
 }

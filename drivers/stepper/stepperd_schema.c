@@ -43,6 +43,9 @@ static const struct cfg_key keys[] = {
 	      "a hit limit switch counts as hit until it has read clear this long without a "
 	      "break (debounce; hits count at once)"),
 	ROW_D(publish_s, "0.001", "s", 1e-4, 1, "stepper channel record period"),
+	ROW_B(restore_position, "true",
+	      "a restarted stepperd continues the carriage position from its channel's last "
+	      "record (else it counts from 0 where the carriage stands)"),
 	ROW_I(capacity, "1024", "records", 2, 1 << 20, "slots of the stepper ring (power of two)"),
 	ROW_I(priority, "70", "", 1, 99, "SCHED_FIFO priority of the pulse thread"),
 	ROW_I(cpu, "-1", "", -1, 1023, "CPU the pulse thread is pinned to (-1: none)"),

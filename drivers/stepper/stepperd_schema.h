@@ -33,6 +33,7 @@ struct stepperd_params {
 	double cmd_stale_s;       /* cmd older than this: the feed is stopped */
 	double limit_release_s;   /* a hit switch counts until it reads clear this long */
 	double publish_s;         /* stepper channel record period */
+	bool restore_position;    /* a restart continues from the channel's last position */
 	int capacity;             /* slots of the stepper ring, power of two */
 	int priority;             /* SCHED_FIFO priority of the pulse thread */
 	int cpu;                  /* CPU to pin it to, -1 for none */

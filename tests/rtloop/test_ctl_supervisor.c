@@ -97,6 +97,11 @@ CHAN_CASE(c_stale_xbee, CTL_CHAN_XBEE, CTL_STALE)
 CHAN_CASE(c_stale_servo, CTL_CHAN_SERVO, CTL_STALE)
 CHAN_CASE(c_stale_load, CTL_CHAN_LOADCELL, CTL_STALE)
 CHAN_CASE(c_stale_step, CTL_CHAN_STEPPER, CTL_STALE)
+static void c_stall(struct ctl_sup_in *in, struct ctl_params *p)
+{
+	(void)p;
+	in->stalled = true;
+}
 
 static const struct cause_case cases[] = {
 	{ CTL_CAUSE_ESTOP, c_estop },
@@ -115,6 +120,7 @@ static const struct cause_case cases[] = {
 	{ CTL_CAUSE_STALE_SERVO, c_stale_servo },
 	{ CTL_CAUSE_STALE_LOADCELL, c_stale_load },
 	{ CTL_CAUSE_STALE_STEPPER, c_stale_step },
+	{ CTL_CAUSE_STALL, c_stall },
 };
 
 /* Every cause: alone it trips, it is the recorded cause, the record holds

@@ -223,6 +223,48 @@ static void test_overload_trips(void **state)
 	ct_rig_free(&r);
 }
 
+/* A cycle that comes stall_trip_s late (rtloop stopped or hung while the
+ * drivers stopped the rig on their own) trips outside idle, once; a shorter
+ * hiccup does not; in idle a stall commands nothing and trips nothing. */
+static void test_stall_trips_outside_idle(void **state)
+{
+	(void)state;
+	struct ctl_params p;
+	ct_params_default(&p);
+	assert_double_equal(p.safety.stall_trip_s, 0.05, 0);
+	struct ct_rig r;
+	drill(&r, &p);
+	const long per_stall = llround(p.safety.stall_trip_s / p.control.period_s);
+	r.k += per_stall - 2; /* a cycle one period short of the limit */
+	ct_rig_step(&r);
+	assert_int_equal(r.out.safety, CTL_SAFETY_OK);
+	assert_int_equal(r.out.mode, CTL_MODE_WOB);
+	r.k += per_stall; /* and one at it */
+	ct_rig_step(&r);
+	assert_int_not_equal(r.out.safety, CTL_SAFETY_OK);
+	assert_int_equal(r.out.cause, CTL_CAUSE_STALL);
+	assert_string_equal(ctl_cause_name(CTL_CAUSE_STALL), "control-stall");
+	/* the condition lasts one cycle: reset once the sequence is done */
+	ct_rig_run(&r, 10);
+	assert_int_equal(r.out.safety, CTL_SAFETY_TRIPPED);
+	assert_false(r.out.conditions & CTL_CAUSE_BIT(CTL_CAUSE_STALL));
+	assert_int_equal(ct_rig_request(&r, (struct ctl_request){ .kind = CTL_REQ_RESET }), CTL_OK);
+	assert_int_equal(r.out.safety, CTL_SAFETY_OK);
+	/* idle now: a stall is reported as a condition only */
+	r.k += 10 * per_stall;
+	ct_rig_step(&r);
+	assert_int_equal(r.out.safety, CTL_SAFETY_OK);
+	assert_true(r.out.conditions & CTL_CAUSE_BIT(CTL_CAUSE_STALL));
+	ct_rig_free(&r);
+	/* 0 turns it off */
+	p.safety.stall_trip_s = 0;
+	drill(&r, &p);
+	r.k += 1000;
+	ct_rig_step(&r);
+	assert_int_equal(r.out.safety, CTL_SAFETY_OK);
+	ct_rig_free(&r);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -231,6 +273,7 @@ int main(void)
 		cmocka_unit_test(test_backoff_without_position_and_timeout),
 		cmocka_unit_test(test_upper_limit_skips_backoff),
 		cmocka_unit_test(test_overload_trips),
+		cmocka_unit_test(test_stall_trips_outside_idle),
 	};
 	tu_filter_from_env();
 	return cmocka_run_group_tests(tests, NULL, NULL);
