@@ -71,12 +71,43 @@ void rig_setup(const char *tag)
 	}
 }
 
-void rig_start(struct rig_proc *p, const char *name, const char *bin, const char *const *extra)
+void rig_spawn(struct rig_proc *p, const char *name, const char *const *argv)
 {
 	memset(p, 0, sizeof *p);
 	p->status = -1;
 	snprintf(p->name, sizeof p->name, "%s", name);
 	snprintf(p->log, sizeof p->log, "%s/%s.log", rig_dir, name);
+	int fd = open(p->log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+	if (fd < 0)
+		fail_msg("%s: %s", p->log, strerror(errno));
+	pid_t pid = fork();
+	if (pid < 0)
+		fail_msg("fork: %s", strerror(errno));
+	if (pid == 0) {
+		/* dies with the test, even a test killed by a signal (no atexit) */
+		tu_die_with_parent(owner);
+		dup2(fd, 1);
+		dup2(fd, 2);
+		char *args[RIG_MAX_ARGS + 24];
+		size_t n = 0;
+		for (; argv[n] && n < RIG_MAX_ARGS + 23; n++)
+			memcpy(&args[n], &argv[n], sizeof args[n]); /* execv takes char *const[] */
+		args[n] = NULL;
+		execv(argv[0], args);
+		fprintf(stderr, "exec %s: %s\n", argv[0], strerror(errno));
+		_exit(127);
+	}
+	close(fd);
+	p->pid = pid;
+	for (int i = 0; i < MAX_CHILDREN; i++)
+		if (children[i] <= 0) {
+			children[i] = pid;
+			break;
+		}
+}
+
+void rig_start(struct rig_proc *p, const char *name, const char *bin, const char *const *extra)
+{
 	static char sets[7][256];
 	snprintf(sets[0], sizeof sets[0], "bus.instance=%s", rig_inst);
 	snprintf(sets[1], sizeof sets[1], "emulator.xbee_link=%s", rig_paths.xbee_link);
@@ -97,31 +128,7 @@ void rig_start(struct rig_proc *p, const char *name, const char *bin, const char
 	for (size_t i = 0; extra && extra[i] && n < RIG_MAX_ARGS; i++)
 		argv[n++] = extra[i];
 	argv[n] = NULL;
-	int fd = open(p->log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-	if (fd < 0)
-		fail_msg("%s: %s", p->log, strerror(errno));
-	pid_t pid = fork();
-	if (pid < 0)
-		fail_msg("fork: %s", strerror(errno));
-	if (pid == 0) {
-		/* dies with the test, even a test killed by a signal (no atexit) */
-		tu_die_with_parent(owner);
-		dup2(fd, 1);
-		dup2(fd, 2);
-		char *args[RIG_MAX_ARGS + 24];
-		for (size_t i = 0; i <= n; i++)
-			memcpy(&args[i], &argv[i], sizeof args[i]); /* execv takes char *const[] */
-		execv(bin, args);
-		fprintf(stderr, "exec %s: %s\n", bin, strerror(errno));
-		_exit(127);
-	}
-	close(fd);
-	p->pid = pid;
-	for (int i = 0; i < MAX_CHILDREN; i++)
-		if (children[i] <= 0) {
-			children[i] = pid;
-			break;
-		}
+	rig_spawn(p, name, argv);
 }
 
 static void forget(pid_t pid)

@@ -49,6 +49,10 @@ extern struct rig_paths rig_paths;
  * the extra NULL-terminated args (typically more --set pairs, which win). */
 void rig_start(struct rig_proc *p, const char *name, const char *bin, const char *const *extra);
 
+/* Starts argv[0] with exactly argv (NULL-terminated), its output to its
+ * log, as rig_start does (for programs that take no --set, like rtctl). */
+void rig_spawn(struct rig_proc *p, const char *name, const char *const *argv);
+
 /* True while the child runs (reaps it when it has exited). */
 bool rig_alive(struct rig_proc *p);
 

@@ -41,3 +41,10 @@ TESTS += test_rig_can
 $(TESTBIN)/test_rig_can: | $(RIGSIM) $(SERVOD) $(LOADCELLD) $(STEPPERD)
 $(OBJ)/tests/rig/test_rig_can.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DSTEPPERD_BIN='"$(STEPPERD)"'
+
+$(eval $(call test_prog,test_rig_faults,tests/rig/test_rig_faults.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_faults
+$(TESTBIN)/test_rig_faults: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD) $(LOADCELLD) $(RTCTL)
+$(OBJ)/tests/rig/test_rig_faults.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
+	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DRTCTL_BIN='"$(RTCTL)"'

@@ -269,7 +269,13 @@ static void drain(struct rtctl_rec *r, int i, int64_t now_ns)
 		}
 		if (c->have_prev && h->epoch != c->prev_epoch)
 			note(r, h->t_ns - 1, "restart %s: writer epoch %" PRIu32 " -> %" PRIu32
-					     " (pid %d)",
+					     " (pid %d); no record from t_s=%.6f to %.6f (%.3f s)",
+			     c->info->name, c->prev_epoch, h->epoch, (int)bus_reader_writer_pid(c->r),
+			     rel_s(r, c->prev_t_ns), rel_s(r, h->t_ns),
+			     (double)(h->t_ns - c->prev_t_ns) * 1e-9);
+		else if (!c->have_prev && h->epoch != c->prev_epoch)
+			note(r, h->t_ns - 1, "restart %s: writer epoch %" PRIu32 " -> %" PRIu32
+					     " (pid %d) before its first record here",
 			     c->info->name, c->prev_epoch, h->epoch, (int)bus_reader_writer_pid(c->r));
 		else if (c->have_prev && h->t_ns - c->prev_t_ns > window)
 			note(r, c->prev_t_ns + window,
