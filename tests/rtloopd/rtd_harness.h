@@ -2,7 +2,7 @@
  * rtd_harness.h - the rtloop daemon's test harness: this process plays the
  * four device channels (xbee, servo, loadcell, stepper) on a bus instance
  * of its own, closing the loop through a small bench model driven by
- * rtloop's `cmd` channel, runs build/bin/rtloop as a child process, reads
+ * rtloop's `cmd` channel, runs this build's rtloop as a child process, reads
  * every `ctl` record it publishes, and talks to its control socket.
  *
  * The bench model (one step per harness period, 1 ms, integrating over the
@@ -32,13 +32,14 @@
 #include "shm/bus.h"
 #include "shm/channels.h"
 
-#ifndef RTLOOP_BIN
-#define RTLOOP_BIN "build/bin/rtloop"
-#endif
-
 #define RTD_MAX_SETS 32
 
-/* The rtloop binary the harness starts (default RTLOOP_BIN). */
+/* The rtloop binary the harness starts: by default RTLOOP_BIN, which the
+ * build defines for rtd_proc.c as the rtloop of the same build
+ * (tests/rtloopd/rtloopd_tests.mk), so SAN=1 and TSAN=1 runs start their own
+ * sanitized daemon. There is deliberately no fallback path here: a build
+ * that does not pass it fails to compile instead of silently starting
+ * build/bin/rtloop. */
 extern const char *rtd_rtloop_bin;
 #define RTD_ERRBUF (256 * 1024)
 

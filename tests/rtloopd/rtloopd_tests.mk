@@ -12,6 +12,8 @@ RTD_TESTS := test_rtloopd_control test_rtloopd_safety test_rtloopd_socket test_r
 	test_rtloopd_config
 
 $(foreach t,$(RTD_TESTS),$(eval $(call test_prog,$(t),tests/rtloopd/$(t).c $(RTD_HARNESS),$(RTD_LIBS),$(RTD_LDLIBS))))
+# The harness starts the rtloop of this build ($(RTLOOP): build/san/bin/rtloop
+# under SAN=1, build/tsan/bin/rtloop under TSAN=1), never another's.
 $(foreach t,$(RTD_TESTS),$(eval $(TESTBIN)/$(t): | $(RTLOOP)))
 $(OBJ)/tests/rtloopd/rtd_proc.o: CPPFLAGS += -DRTLOOP_BIN='"$(RTLOOP)"'
 $(TESTBIN)/test_rtloopd_config: | $(RIGSIM)
@@ -34,3 +36,10 @@ $(OBJ)/tests/rtloopd/test_rtloopd_steady.o: CPPFLAGS += -DRTLOOP_ALLOC_BIN='"$(R
 $(eval $(call test_prog,test_rt_runtime,tests/rtloopd/test_rt_runtime.c,$(LIBRTLOOPD) $(LIBRTRUN) $(LIBCONTROL),-lsystemd -lm))
 TESTS += test_rt_runtime
 TSAN_TESTS += test_rt_runtime
+
+# The control socket under ThreadSanitizer (make tsan): the daemon test
+# (rtloop built with TSan: its socket thread hands requests to its
+# real-time thread) and the same hand-over in one process, threaded.
+$(eval $(call test_prog,test_rtloopd_sock_threads,tests/rtloopd/test_rtloopd_sock_threads.c,$(RTLOOP_LIBS),$(RTLOOP_LDLIBS)))
+TESTS += test_rtloopd_sock_threads
+TSAN_TESTS += test_rtloopd_socket test_rtloopd_sock_threads
