@@ -17,6 +17,9 @@ pkgs=(
 	rt-tests              # cyclictest: the reference of make bench-latency
 	systemd               # systemd-analyze verify of the units (tests/install)
 	python3               # JSON checks of --json outputs in the tests
+	clang                 # make fuzz: the libFuzzer targets (clang 14 on Debian 12)
+	libclang-rt-dev       # ... and libFuzzer's runtime (-fsanitize=fuzzer), which clang
+	                      #     only recommends (not installed with --no-install-recommends)
 )
 
 missing=()
