@@ -23,6 +23,9 @@
 #define CIA402_OBJ_PROFILE_ACCEL 0x6083 /* uint32 */
 #define CIA402_OBJ_PROFILE_DECEL 0x6084
 #define CIA402_OBJ_ERROR_CODE 0x603F
+#define CIA402_OBJ_ABORT_OPTION 0x6007 /* abort connection option code: 0..3 */
+/* EMCY error code of a heartbeat event (CiA 301: life guard or heartbeat) */
+#define CIA402_EMCY_HEARTBEAT 0x8130
 #define CIA402_MODE_PROFILE_VELOCITY 3
 
 enum cia402_state {

@@ -17,6 +17,14 @@
  *    fault, not the drive's setting).
  *  - drive_emu_fault() goes to FAULT at once (no fault-reaction phase) and
  *    the demand drops to 0.
+ *  - The master's heartbeat is consumed as CiA 301 has it (0x1016.1: the
+ *    master's node id and a time in ms; monitoring starts with the first
+ *    heartbeat received and stops at a heartbeat event until the next one).
+ *    A heartbeat event sends EMCY 0x8130 and, in operation enabled or
+ *    quick stop, applies 0x6007 (abort connection option, CiA 402): 0 none,
+ *    1 fault, 2 disable voltage (switch-on disabled), 3 quick stop; each
+ *    of 1..3 drops the demand to 0, so a drive whose master died or hung
+ *    does not keep turning. 0x6007 defaults to 1, 0x1016.1 to 0 (off).
  *  - A valid PDO's COB-ID can only be made not valid (bit 31) by a write;
  *    changing the identifier of a valid PDO aborts 0x06090030, as does an
  *    extended (bit 29) identifier or a transmission type other than 254/255
@@ -50,6 +58,8 @@ struct obj {
 static const struct obj objs[] = {
 	{ 0x1000, 0, 4, RO, 0 },
 	{ 0x1001, 0, 1, RO, 0 },
+	{ 0x1016, 0, 1, RO, 0 },
+	{ 0x1016, 1, 4, RW, 0 },
 	{ 0x1017, 0, 2, RW, 0 },
 	{ 0x1400, 0, 1, RO, 0 },
 	{ 0x1400, 1, 4, RW, 0 },
@@ -58,6 +68,7 @@ static const struct obj objs[] = {
 	{ 0x1800, 2, 1, RW, 0 },
 	{ 0x1800, 5, 2, RW, 0 },
 	{ CIA402_OBJ_ERROR_CODE, 0, 2, RO, 'T' },
+	{ CIA402_OBJ_ABORT_OPTION, 0, 2, RW, 0 },
 	{ CIA402_OBJ_CONTROLWORD, 0, 2, RW, 'B' },
 	{ CIA402_OBJ_STATUSWORD, 0, 2, RO, 'T' },
 	{ CIA402_OBJ_MODE, 0, 1, RW, 'B' },
@@ -127,6 +138,8 @@ static void default_maps(struct drive_emu *d)
 static void reset_comm(struct drive_emu *d, int64_t now_ns)
 {
 	d->heartbeat_ms = d->p.heartbeat_ms;
+	d->hb_consumer = 0;
+	d->master_hb_ns = 0;
 	d->rpdo_cob = CO_COB_RPDO(1) + d->p.node;
 	d->tpdo_cob = CO_COB_TPDO(1) + d->p.node;
 	d->tpdo_type = 255;
@@ -152,6 +165,7 @@ static void reset_app(struct drive_emu *d, int64_t now_ns)
 	d->profile_decel = 0;
 	d->error_code = 0;
 	d->error_reg = 0;
+	d->abort_option = 1;
 	d->demand_rad_s = 0;
 	d->last_tick_ns = now_ns;
 }
@@ -178,6 +192,7 @@ static uint32_t read_obj(const struct drive_emu *d, uint16_t index, uint8_t sub)
 	switch (index) {
 	case 0x1000: return DEVICE_TYPE;
 	case 0x1001: return d->error_reg;
+	case 0x1016: return sub == 0 ? 1 : d->hb_consumer;
 	case 0x1017: return d->heartbeat_ms;
 	case 0x1400: return sub == 0 ? 1 : d->rpdo_cob;
 	case 0x1800:
@@ -188,6 +203,7 @@ static uint32_t read_obj(const struct drive_emu *d, uint16_t index, uint8_t sub)
 		default: return d->tpdo_ms;
 		}
 	case CIA402_OBJ_ERROR_CODE: return d->error_code;
+	case CIA402_OBJ_ABORT_OPTION: return (uint16_t)d->abort_option;
 	case CIA402_OBJ_CONTROLWORD: return d->controlword;
 	case CIA402_OBJ_STATUSWORD: return statusword(d);
 	case CIA402_OBJ_MODE: return (uint8_t)d->mode;
@@ -225,6 +241,11 @@ static uint32_t write_app(struct drive_emu *d, uint16_t index, uint32_t v)
 		d->mode = (int8_t)v;
 		return 0;
 	case CIA402_OBJ_TARGET_VELOCITY: d->target_vel = (int32_t)v; return 0;
+	case CIA402_OBJ_ABORT_OPTION:
+		if ((int16_t)v < 0 || (int16_t)v > 3)
+			return CO_ABORT_RANGE;
+		d->abort_option = (int16_t)v;
+		return 0;
 	case CIA402_OBJ_PROFILE_ACCEL: d->profile_accel = v; return 0;
 	case CIA402_OBJ_PROFILE_DECEL: d->profile_decel = v; return 0;
 	}
@@ -246,6 +267,12 @@ static uint32_t write_comm(struct drive_emu *d, uint16_t index, uint8_t sub, uin
 			   int64_t now_ns)
 {
 	switch (index) {
+	case 0x1016:
+		if (v & 0xff800000u || (v >> 16 & 0x7f) == 0 || (v >> 16 & 0x7f) == d->p.node)
+			return CO_ABORT_RANGE; /* a node id 1..127 other than ours */
+		d->hb_consumer = v;
+		d->master_hb_ns = 0; /* monitoring starts with its next heartbeat */
+		return 0;
 	case 0x1017:
 		d->heartbeat_ms = (uint16_t)v;
 		d->next_heartbeat_ns = now_ns + (int64_t)d->heartbeat_ms * 1000000;
@@ -426,7 +453,11 @@ void drive_emu_rx(struct drive_emu *d, const struct can_frame *f, int64_t now_ns
 		rx_sdo(d, f, now_ns);
 	else if (id == (d->rpdo_cob & CAN_SFF_MASK))
 		rx_rpdo(d, f);
-	else
+	else if ((d->hb_consumer & 0xffff) && id == CO_COB_HEARTBEAT + (d->hb_consumer >> 16) &&
+		 f->len == 1) {
+		d->master_hb_ns = now_ns;
+		d->n.master_heartbeats++;
+	} else
 		d->n.ignored++;
 }
 
@@ -477,8 +508,30 @@ static int64_t next_due(int64_t due, int64_t period_ns, int64_t now_ns)
 	return due > now_ns ? due : now_ns + period_ns;
 }
 
+/* A heartbeat event: the consumed master has been silent past its time. */
+static void master_lost(struct drive_emu *d, int64_t now_ns)
+{
+	d->master_hb_ns = 0;
+	d->n.master_losses++;
+	bool powered = d->state == CIA402_OPERATION_ENABLED || d->state == CIA402_QUICK_STOP;
+	if (!powered || d->abort_option == 0) {
+		send_emcy(d, CIA402_EMCY_HEARTBEAT);
+		return;
+	}
+	if (d->abort_option == 1) {
+		drive_emu_fault(d, CIA402_EMCY_HEARTBEAT, now_ns);
+		return;
+	}
+	d->state = d->abort_option == 2 ? CIA402_SWITCH_ON_DISABLED : CIA402_QUICK_STOP;
+	d->demand_rad_s = 0;
+	send_emcy(d, CIA402_EMCY_HEARTBEAT);
+}
+
 void drive_emu_tick(struct drive_emu *d, int64_t now_ns, double omega_rad_s)
 {
+	const int64_t consumer_ns = (int64_t)(d->hb_consumer & 0xffff) * 1000000;
+	if (consumer_ns && d->master_hb_ns && now_ns - d->master_hb_ns > consumer_ns)
+		master_lost(d, now_ns);
 	double dt_s = (double)(now_ns - d->last_tick_ns) * 1e-9;
 	d->last_tick_ns = now_ns;
 	if (dt_s > 0)

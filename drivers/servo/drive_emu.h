@@ -77,6 +77,8 @@ struct drive_emu_counts {
 	uint64_t heartbeats, tpdos, emcys;
 	uint64_t ignored;        /* frames for other nodes or functions */
 	uint64_t fault_resets;
+	uint64_t master_heartbeats; /* the consumed master's heartbeats (0x1016.1) */
+	uint64_t master_losses;     /* heartbeat events: the master silent past its time */
 };
 
 struct drive_emu {
@@ -91,6 +93,8 @@ struct drive_emu {
 	uint16_t tpdo_ms;
 	struct co_pdo_map rpdo_map, tpdo_map;
 	int64_t next_heartbeat_ns, next_tpdo_ns;
+	uint32_t hb_consumer;        /* 0x1016.1: master node << 16 | time ms (0: off) */
+	int64_t master_hb_ns;        /* the master's last heartbeat (0: not monitoring) */
 	bool silent;                 /* fault hook: no heartbeat, no TPDO */
 	/* the drive */
 	enum cia402_state state;
@@ -101,6 +105,7 @@ struct drive_emu {
 	uint32_t profile_accel, profile_decel; /* units / s; 0: no ramp */
 	uint16_t error_code;         /* 0x603F */
 	uint8_t error_reg;           /* 0x1001 */
+	int16_t abort_option;        /* 0x6007: reaction to the master's loss (0..3) */
 	double demand_rad_s;         /* what the drive asks of its motor */
 	int64_t last_tick_ns;
 	struct drive_emu_counts n;

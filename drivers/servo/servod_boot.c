@@ -34,6 +34,7 @@ static void map(struct servod_boot_step *out, size_t *n, uint16_t comm, uint16_t
 }
 
 size_t servod_boot_list(unsigned node, uint16_t heartbeat_ms, uint16_t tpdo_ms,
+			unsigned master_node, uint16_t consumer_ms,
 			struct servod_boot_step out[SERVOD_BOOT_MAX])
 {
 	static const char *const rpdo[4] = { "RPDO1 COB-ID (0x1400.1) made not valid",
@@ -46,6 +47,12 @@ size_t servod_boot_list(unsigned node, uint16_t heartbeat_ms, uint16_t tpdo_ms,
 					     "TPDO1 mapping entry 2: velocity actual (0x1A00.2)" };
 	size_t n = 0;
 	put(out, &n, 0x1017, 0, 2, heartbeat_ms, "producer heartbeat time (0x1017)");
+	if (consumer_ms) {
+		put(out, &n, CIA402_OBJ_ABORT_OPTION, 0, 2, 1,
+		    "abort connection option: fault (0x6007 = 1)");
+		put(out, &n, 0x1016, 1, 4, (uint32_t)(master_node & 0x7f) << 16 | consumer_ms,
+		    "consumer heartbeat time of servod's heartbeat (0x1016.1)");
+	}
 	map(out, &n, 0x1400, 0x1600, CO_COB_RPDO(1) + node, &servod_boot_rpdo_map, rpdo);
 	put(out, &n, 0x1400, 1, 4, CO_COB_RPDO(1) + node, "RPDO1 COB-ID (0x1400.1) made valid");
 	map(out, &n, 0x1800, 0x1A00, CO_COB_TPDO(1) + node, &servod_boot_tpdo_map, tpdo);

@@ -31,6 +31,7 @@ struct servod_boot_step {
 
 /* Fills out; returns the number of steps. */
 size_t servod_boot_list(unsigned node, uint16_t heartbeat_ms, uint16_t tpdo_ms,
+			unsigned master_node, uint16_t consumer_ms,
 			struct servod_boot_step out[SERVOD_BOOT_MAX]);
 
 extern const struct co_pdo_map servod_boot_rpdo_map; /* controlword, target velocity */

@@ -63,6 +63,9 @@ void servod_master_cfg_from(struct servod_master_cfg *c, const struct servod_par
 		.stale_ramp_rad_s2 = p->stale_ramp_rad_s2,
 		.heartbeat_ms = (uint16_t)p->heartbeat_ms,
 		.tpdo_ms = (uint16_t)p->tpdo_ms,
+		.master_node = (unsigned)p->master_node,
+		.master_heartbeat_ns = (int64_t)p->master_heartbeat_ms * 1000000,
+		.drive_consumer_ms = p->master_heartbeat_ms ? (uint16_t)p->drive_consumer_ms : 0,
 		.heartbeat_timeout_ns = llround(p->heartbeat_timeout_s * 1e9),
 		.sdo_timeout_ns = llround(p->sdo_timeout_s * 1e9),
 		.sdo_retries = p->sdo_retries,
@@ -90,7 +93,8 @@ void servod_master_init(struct servod_master *m, const struct servod_master_cfg 
 	m->nmt = SERVOD_NMT_UNKNOWN;
 	m->state = CIA402_UNKNOWN;
 	servod_sdo_init(&m->sdo, c->node, c->sdo_timeout_ns, c->sdo_retries);
-	m->nboot = servod_boot_list(c->node, c->heartbeat_ms, c->tpdo_ms, m->boot);
+	m->nboot = servod_boot_list(c->node, c->heartbeat_ms, c->tpdo_ms, c->master_node,
+				    c->drive_consumer_ms, m->boot);
 }
 
 /* Starts the SDO transfer boot[boot_at]. */
@@ -491,6 +495,16 @@ void servod_master_period(struct servod_master *m, int64_t now_ns, bool cmd_fres
 			  double cmd_rad_s, struct ch_servo_rec *rec)
 {
 	static const double dt_max_s = 0.1; /* a stalled caller does not jump the ramp */
+	if (m->c.master_heartbeat_ns && now_ns >= m->next_own_hb_ns) {
+		/* ours, in every phase: the drive watches it once configured to */
+		struct can_frame hb;
+		co_heartbeat_encode(&hb, m->c.master_node, CO_STATE_OPERATIONAL);
+		emit(m, &hb);
+		m->n.heartbeats_sent++;
+		m->next_own_hb_ns = m->next_own_hb_ns && now_ns - m->next_own_hb_ns < m->c.master_heartbeat_ns
+					    ? m->next_own_hb_ns + m->c.master_heartbeat_ns
+					    : now_ns + m->c.master_heartbeat_ns;
+	}
 	double dt_s = m->last_period_ns ? (double)(now_ns - m->last_period_ns) * 1e-9 : 0;
 	m->last_period_ns = now_ns;
 	if (dt_s < 0)

@@ -84,6 +84,9 @@ struct servod_master_cfg {
 	double vel_lsb_rad_s;
 	double ramp_rad_s2, stale_ramp_rad_s2;
 	uint16_t heartbeat_ms, tpdo_ms;
+	unsigned master_node;
+	int64_t master_heartbeat_ns;  /* servod's own heartbeat period (0: none) */
+	uint16_t drive_consumer_ms;   /* the drive's watch of it (0x1016.1) */
 	int64_t heartbeat_timeout_ns;
 	int64_t sdo_timeout_ns;
 	int sdo_retries;
@@ -98,6 +101,7 @@ struct servod_master_counts {
 	uint64_t heartbeats, emcys, tpdos, sdo_frames, error_frames, ignored;
 	uint64_t sdo_aborts;     /* transfers ended by an abort (the drive's or our timeout's) */
 	uint64_t rpdos, nmt_sent, startups, fault_resets;
+	uint64_t heartbeats_sent; /* servod's own (master_heartbeat_ms) */
 };
 
 struct servod_master {
@@ -136,6 +140,7 @@ struct servod_master {
 	int64_t stop_deadline_ns, shutdown_ns;
 	bool enabled_once;             /* reached OPERATION_ENABLED at least once */
 	int64_t last_period_ns;        /* 0: no period yet */
+	int64_t next_own_hb_ns;        /* servod's own heartbeat due (0: none sent yet) */
 	int64_t start_ns;              /* the last NMT start sent */
 	struct servod_master_counts n;
 };

@@ -34,6 +34,15 @@ static const struct cfg_key keys[] = {
 	      "the drive's producer heartbeat time, written at start-up (0x1017)"),
 	ROW_D(heartbeat_timeout_s, "0.35", "s", 0.01, 60,
 	      "no heartbeat for this long: the drive is lost (safety event)"),
+	ROW_I(master_node, "127", "", 1, 127,
+	      "servod's own CANopen node id (its heartbeat is COB-ID 0x700 + this)"),
+	ROW_I(master_heartbeat_ms, "20", "ms", 0, 10000,
+	      "servod's own heartbeat period, which the drive consumes (0: no heartbeat, and the "
+	      "drive is not asked to watch for one)"),
+	ROW_I(drive_consumer_ms, "100", "ms", 0, 65535,
+	      "the drive's consumer heartbeat time of servod's heartbeat, written at start-up "
+	      "(0x1016.1) with the abort connection option fault (0x6007 = 1): servod dead or "
+	      "hung this long, the drive faults and stops on its own"),
 	ROW_I(tpdo_ms, "1", "ms", 1, 1000,
 	      "the drive's TPDO1 (statusword, velocity actual) event timer, written at start-up"),
 	ROW_D(sdo_timeout_s, "0.1", "s", 0.001, 10, "longest wait for one SDO answer"),
@@ -57,6 +66,11 @@ const char *servod_params_check(const struct servod_params *p)
 	if (p->heartbeat_timeout_s * 1000 < 1.5 * p->heartbeat_ms)
 		return "servod.heartbeat_timeout_s must be at least 1.5 heartbeat periods "
 		       "(servod.heartbeat_ms)";
+	if (p->master_heartbeat_ms && p->drive_consumer_ms < 2 * p->master_heartbeat_ms)
+		return "servod.drive_consumer_ms must be at least two of servod's heartbeat periods "
+		       "(servod.master_heartbeat_ms), or the drive faults on one late heartbeat";
+	if (p->master_heartbeat_ms && p->master_node == p->node)
+		return "servod.master_node must differ from the drive's node (servod.node)";
 	if (p->cmd_stale_s < 2 * p->period_s)
 		return "servod.cmd_stale_s must be at least two periods (servod.period_s)";
 	return NULL;

@@ -25,6 +25,9 @@ struct servod_params {
 	double cmd_stale_s;       /* cmd older than this (or its writer dead): ramp down */
 	int heartbeat_ms;         /* the drive's producer heartbeat time, set by SDO (0x1017) */
 	double heartbeat_timeout_s; /* no heartbeat for this long: lost */
+	int master_node;          /* servod's own node id: its heartbeat's COB-ID 0x700 + this */
+	int master_heartbeat_ms;  /* servod's heartbeat period (0: none, and no consumer) */
+	int drive_consumer_ms;    /* the drive's consumer time of it (0x1016.1), 0x6007 = fault */
 	int tpdo_ms;              /* the drive's TPDO1 event timer, set by SDO (0x1800.5) */
 	double sdo_timeout_s;     /* one SDO request's longest wait */
 	int sdo_retries;          /* retries of a timed-out SDO request */

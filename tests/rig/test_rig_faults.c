@@ -172,7 +172,20 @@ static void feedback_run(void)
 {
 	/* (a restarted rtloop starts from the file's set points) */
 	request("set top_rpm=100 wob_n=30", "ok");
-	request("mode wob", "ok");
+	/* a channel a moment stale (a driver just back, a host stall) refuses
+	 * the mode: retried, as an operator would, for up to 2 s */
+	char reply[2048] = "";
+	for (int i = 0; i < 100; i++) {
+		if (rig_request(rig_paths.socket, "mode wob", reply, sizeof reply) < 0)
+			fail_with_logs("mode wob: rtloop's socket did not answer");
+		if (strncmp(reply, "ok", 2) == 0 || !strstr(reply, "channel-not-fresh"))
+			break;
+		if (i == 0)
+			print_message("mode wob refused for now (%s): retrying\n", reply);
+		tu_sleep_ms(20);
+	}
+	if (strncmp(reply, "ok", 2) != 0)
+		fail_with_logs("mode wob: %s", reply);
 	int settled = 0;
 	for (int ms = 0; ms < 20000 && settled < 500; ms += 10) {
 		tu_sleep_ms(10);
@@ -293,6 +306,20 @@ static void break_driver(int i, int sig)
 		fail_with_logs("rtctl status does not call %s %s", chan_of[i].name,
 			       sig == SIGKILL ? "dead" : "stale");
 	wait_at_rest();
+	/* and truly at rest: with servod down the drive stopped on its own
+	 * (it watches servod's heartbeat: servod.drive_consumer_ms) */
+	struct ch_truth_rec rest;
+	for (int waited = 0; waited < 3000; waited += 10) {
+		assert_int_equal(bus_reader_latest(truth, &rest), 1);
+		if (fabs(rest.omega1_rad_s) < 0.5)
+			break;
+		tu_sleep_ms(10);
+	}
+	print_message("%s down, the rig at rest: true omega1 %.3f rad/s\n", names[i],
+		      rest.omega1_rad_s);
+	if (fabs(rest.omega1_rad_s) >= 0.5)
+		fail_with_logs("the top drive still turns at %.2f rad/s with %s down",
+			       rest.omega1_rad_s, names[i]);
 	/* nothing else restarted: every other process still the one started */
 	for (int j = 0; j < RTL + 1; j++)
 		if (j != i && !rig_alive(&procs[j]))

@@ -384,6 +384,92 @@ static void test_fault_emcy_and_reset(void **state)
 	assert_int_equal(d.n.fault_resets, 2);
 }
 
+/* The drive running at 5 rad/s, watching master node 0x7F for 100 ms. */
+static void enabled_watching(struct drive_emu *d, int16_t abort_option)
+{
+	fresh(d);
+	nmt(d, CO_NMT_START, NODE);
+	assert_int_equal(dl(d, 0x6060, 0, 1, 3), 0);
+	assert_int_equal(ul_ok(d, 0x6007, 0, 2), 1); /* the default reaction: fault */
+	assert_int_equal(dl(d, 0x6007, 0, 2, (uint16_t)abort_option), 0);
+	assert_int_equal(ul_ok(d, 0x1016, 0, 1), 1);
+	assert_int_equal(ul_ok(d, 0x1016, 1, 4), 0); /* off until configured */
+	assert_int_equal(dl(d, 0x1016, 1, 4, 0x7F << 16 | 100), 0);
+	rpdo(d, 0x0006, 0, 0);
+	rpdo(d, 0x000F, 500, 0);
+	drive_emu_tick(d, 1 * MS, 0);
+	assert_true(drive_emu_speed_cmd(d) == 5.0);
+}
+
+static void master_heartbeat(struct drive_emu *d, int64_t now)
+{
+	struct can_frame f = { .can_id = 0x700 + 0x7F, .len = 1, .data = { 0x05 } };
+	drive_emu_rx(d, &f, now);
+}
+
+/* CiA 301 heartbeat consumer (0x1016.1) with the CiA 402 reaction (0x6007):
+ * monitoring starts with the master's first heartbeat; silent past the
+ * time, the drive sends EMCY 0x8130 and faults (1), disables (2) or quick
+ * stops (3) with the demand at 0, or only reports it (0). */
+static void test_master_heartbeat_consumer(void **state)
+{
+	(void)state;
+	struct drive_emu d;
+	enabled_watching(&d, 1);
+	/* bad consumer entries: node 0, the drive's own node, reserved bits */
+	assert_int_equal(dl(&d, 0x1016, 1, 4, 0 << 16 | 100), CO_ABORT_RANGE);
+	assert_int_equal(dl(&d, 0x1016, 1, 4, NODE << 16 | 100), CO_ABORT_RANGE);
+	assert_int_equal(dl(&d, 0x1016, 1, 4, 0x01000000u | 0x7F << 16 | 100), CO_ABORT_RANGE);
+	assert_int_equal(dl(&d, 0x6007, 0, 2, 4), CO_ABORT_RANGE);
+	/* no heartbeat seen yet: not monitoring, however long */
+	drive_emu_tick(&d, 5000 * MS, 0);
+	assert_int_equal(d.state, CIA402_OPERATION_ENABLED);
+	assert_int_equal(d.n.master_losses, 0);
+	/* heartbeats within the time keep it running */
+	for (int64_t t = 5000; t <= 6000; t += 50) {
+		master_heartbeat(&d, t * MS);
+		drive_emu_tick(&d, (t + 49) * MS, 0);
+	}
+	assert_int_equal(d.state, CIA402_OPERATION_ENABLED);
+	assert_int_equal(d.n.master_heartbeats, 21);
+	/* silent: at 100 ms still running, past it faulted with EMCY 0x8130 */
+	drive_emu_tick(&d, 6100 * MS, 0);
+	assert_int_equal(d.state, CIA402_OPERATION_ENABLED);
+	nout = 0;
+	drive_emu_tick(&d, 6101 * MS, 0);
+	assert_int_equal(d.state, CIA402_FAULT);
+	assert_true(drive_emu_speed_cmd(&d) == 0.0);
+	assert_int_equal(ul_ok(&d, 0x603F, 0, 2), 0x8130);
+	assert_int_equal(d.n.master_losses, 1);
+	bool emcy = false;
+	for (size_t i = 0; i < nout; i++)
+		emcy |= out[i].can_id == 0x080 + NODE && out[i].data[0] == 0x30 && out[i].data[1] == 0x81;
+	assert_true(emcy);
+	/* one event per loss: monitoring waits for the next heartbeat */
+	drive_emu_tick(&d, 9000 * MS, 0);
+	assert_int_equal(d.n.master_losses, 1);
+
+	/* 3: quick stop; 2: switch-on disabled; 0: EMCY only, still running */
+	const struct {
+		int16_t option;
+		enum cia402_state after;
+	} r[] = { { 3, CIA402_QUICK_STOP }, { 2, CIA402_SWITCH_ON_DISABLED },
+		  { 0, CIA402_OPERATION_ENABLED } };
+	for (size_t k = 0; k < sizeof r / sizeof r[0]; k++) {
+		enabled_watching(&d, r[k].option);
+		master_heartbeat(&d, 2 * MS);
+		nout = 0;
+		drive_emu_tick(&d, 103 * MS, 0);
+		assert_int_equal(d.state, r[k].after);
+		assert_int_equal(d.n.master_losses, 1);
+		assert_true(drive_emu_speed_cmd(&d) == (r[k].option ? 0.0 : 5.0));
+		assert_true(nout >= 1);
+	}
+	/* reset communication turns the watch off again */
+	nmt(&d, CO_NMT_RESET_COMM, NODE);
+	assert_int_equal(ul_ok(&d, 0x1016, 1, 4), 0);
+}
+
 static void test_tpdo_timing_and_silent(void **state)
 {
 	(void)state;
@@ -550,6 +636,7 @@ int main(void)
 		cmocka_unit_test(test_pdos_only_in_operational),
 		cmocka_unit_test(test_402_transitions),
 		cmocka_unit_test(test_fault_emcy_and_reset),
+		cmocka_unit_test(test_master_heartbeat_consumer),
 		cmocka_unit_test(test_tpdo_timing_and_silent),
 		cmocka_unit_test(test_speed_demand_ramp),
 		cmocka_unit_test(test_reset_node_restores_defaults),

@@ -123,7 +123,8 @@ static const struct servod_master_cfg mcfg = {
 	.node = NODE, .vel_lsb_rad_s = LSB, .ramp_rad_s2 = 50, .stale_ramp_rad_s2 = 10,
 	.heartbeat_ms = 100, .tpdo_ms = 1, .heartbeat_timeout_ns = 350 * MS,
 	.sdo_timeout_ns = 100 * MS, .sdo_retries = 2, .fault_reset_ns = 500 * MS,
-	.fault_resets_max = 2,
+	.fault_resets_max = 2, .master_node = 0x7F, .master_heartbeat_ns = 20 * MS,
+	.drive_consumer_ms = 100,
 };
 
 static void drive_boot(struct sim *s)
@@ -197,6 +198,9 @@ static void test_bring_up(void **state)
 	assert_int_equal(s->d.tpdo_ms, 1);
 	assert_int_equal(s->d.tpdo_type, 255);
 	assert_int_equal(s->d.mode, CIA402_MODE_PROFILE_VELOCITY);
+	/* the drive watches servod's heartbeat and faults without it */
+	assert_int_equal(s->d.hb_consumer, 0x7F << 16 | 100);
+	assert_int_equal(s->d.abort_option, 1);
 	assert_int_equal(s->d.rpdo_cob, 0x201);
 	assert_int_equal(s->d.tpdo_cob, 0x181);
 	assert_memory_equal(&s->d.rpdo_map, &servod_boot_rpdo_map, sizeof s->d.rpdo_map);
@@ -269,6 +273,42 @@ static void test_stale_command_ramps_down(void **state)
 	run_ms(s, 100);
 	assert_float_equal(s->rec.omega1_cmd_rad_s, 5.0, 1e-9);
 	assert_false(s->rec.flags & CH_SERVO_CMD_STALE);
+}
+
+/* servod dead or hung: its heartbeat stops, the drive faults on its own
+ * (0x1016.1 / 0x6007) and the motor stops; servod back, it resets the
+ * fault and enables the drive again. */
+static void test_drive_stops_without_servod(void **state)
+{
+	(void)state;
+	struct sim *s = &S;
+	sim_start(s, true);
+	assert_true(until_enabled(s, 1000) > 0);
+	s->fresh = true;
+	s->cmd = 10.0;
+	run_ms(s, 300);
+	assert_float_equal(s->omega, 10.0, 1e-9);
+	const uint64_t hb = s->m.n.heartbeats_sent;
+	assert_true(hb >= 15 && s->d.n.master_heartbeats >= 15); /* one per 20 ms */
+	/* servod stops: only the drive's time passes */
+	int ms = 0;
+	for (; ms < 1000 && s->d.state != CIA402_FAULT; ms++) {
+		s->now += MS;
+		drive_emu_tick(&s->d, s->now, s->omega);
+		s->omega = drive_emu_speed_cmd(&s->d);
+		s->nm = 0; /* nobody reads the drive's frames */
+	}
+	print_message("drive faulted %d ms after servod's last period\n", ms);
+	assert_true(ms > 80 && ms <= 121); /* 100 ms after the last heartbeat */
+	assert_int_equal(s->d.error_code, 0x8130);
+	assert_true(s->omega == 0.0);
+	/* servod back: the fault is seen, reset after fault_reset_s, enabled */
+	ms = until_enabled(s, 2000);
+	assert_true(ms > 0);
+	assert_int_equal(s->d.n.fault_resets, 1);
+	run_ms(s, 500);
+	assert_float_equal(s->omega, 10.0, 1e-9);
+	assert_int_equal(s->d.n.master_losses, 1);
 }
 
 static void test_fault_reset_policy(void **state)
@@ -576,6 +616,7 @@ int main(void)
 	tu_filter_from_env();
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_bring_up),
+		cmocka_unit_test(test_drive_stops_without_servod),
 		cmocka_unit_test(test_follows_command_with_ramp),
 		cmocka_unit_test(test_stale_command_ramps_down),
 		cmocka_unit_test(test_fault_reset_policy),
