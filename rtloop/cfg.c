@@ -222,6 +222,11 @@ static int apply(struct loader *L, const char *section, const char *key, const c
 		failf(L, "%s[%s]: unknown section (known:%s)", at, section, known);
 		return 0;
 	}
+	if (!*key) {
+		failf(L, "%s[%s]: a value without a key (\"= %.40s\"): write key = value", at,
+		      section, value);
+		return 0;
+	}
 	bool matched = false;
 	for (size_t i = 0; i < L->ne; i++) {
 		struct entry *e = &L->e[i];
@@ -652,32 +657,81 @@ static bool declared_before(const struct cfg_schema *schemas, size_t si, size_t 
 	return false;
 }
 
+/* True when an earlier row of the schemas is in k's section. */
+static bool section_before(const struct cfg_schema *schemas, size_t si, size_t kj)
+{
+	const struct cfg_key *k = &schemas[si].keys[kj];
+	for (size_t i = 0; i <= si; i++)
+		for (size_t j = 0; j < (i == si ? kj : schemas[i].nkeys); j++)
+			if (!strcmp(schemas[i].keys[j].section, k->section))
+				return true;
+	return false;
+}
+
+/* Writes text as "; " comment lines of at most about 100 bytes (a line of
+ * the file may not pass the reader's limit), broken at blanks. */
+static void write_comment(FILE *out, const char *text)
+{
+	const size_t width = 96;
+	while (*text) {
+		size_t n = strlen(text);
+		if (n > width) {
+			n = width;
+			while (n > width / 2 && text[n] != ' ')
+				n--;
+			if (text[n] != ' ')
+				n = width; /* one long word: cut it */
+		}
+		fprintf(out, "; %.*s\n", (int)n, text);
+		text += n;
+		while (*text == ' ')
+			text++;
+	}
+}
+
+static void write_key(FILE *out, const struct cfg_key *k, const void *target)
+{
+	char c[2048];
+	size_t len = (size_t)snprintf(c, sizeof c, "%s", k->doc);
+	if (k->unit && *k->unit && len < sizeof c)
+		len += (size_t)snprintf(c + len, sizeof c - len, " (%s)", k->unit);
+	if ((k->type == CFG_DOUBLE || k->type == CFG_INT) && len < sizeof c)
+		len += (size_t)snprintf(c + len, sizeof c - len, "; range %.10g..%.10g", k->min,
+					k->max);
+	if (k->type == CFG_ENUM && len < sizeof c) {
+		len += (size_t)snprintf(c + len, sizeof c - len, "; one of");
+		for (int i = 0; k->choices[i] && len < sizeof c; i++)
+			len += (size_t)snprintf(c + len, sizeof c - len, "%s %s", i ? "," : "",
+						k->choices[i]);
+	}
+	if (len < sizeof c)
+		snprintf(c + len, sizeof c - len, "; default %s", k->def ? k->def : "(required)");
+	write_comment(out, c);
+	fprintf(out, "%s = ", k->key);
+	write_value(out, k, target);
+	fputc('\n', out);
+}
+
+/* Each section once (a file with a section twice is refused), in the order
+ * of its first key; its keys in schema order, a shared key once. */
 void cfg_write(FILE *out, const struct cfg_schema *schemas, size_t nschemas)
 {
-	const char *last = NULL;
-	for (size_t i = 0; i < nschemas; i++) {
+	bool first = true;
+	for (size_t i = 0; i < nschemas; i++)
 		for (size_t j = 0; j < schemas[i].nkeys; j++) {
-			const struct cfg_key *k = &schemas[i].keys[j];
-			if (declared_before(schemas, i, j))
-				continue; /* shared key: written once */
-			if (!last || strcmp(last, k->section))
-				fprintf(out, "%s[%s]\n", last ? "\n" : "", k->section);
-			last = k->section;
-			fprintf(out, "; %s", k->doc);
-			if (k->unit && *k->unit)
-				fprintf(out, " (%s)", k->unit);
-			if (k->type == CFG_DOUBLE || k->type == CFG_INT)
-				fprintf(out, "; range %.10g..%.10g", k->min, k->max);
-			if (k->type == CFG_ENUM) {
-				fputs("; one of", out);
-				for (int c = 0; k->choices[c]; c++)
-					fprintf(out, "%s %s", c ? "," : "", k->choices[c]);
-			}
-			fprintf(out, "; default %s\n%s = ", k->def ? k->def : "(required)", k->key);
-			write_value(out, k, schemas[i].target);
-			fputc('\n', out);
+			const char *sec = schemas[i].keys[j].section;
+			if (section_before(schemas, i, j))
+				continue; /* written with its section */
+			fprintf(out, "%s[%s]\n", first ? "" : "\n", sec);
+			first = false;
+			for (size_t i2 = i; i2 < nschemas; i2++)
+				for (size_t j2 = i2 == i ? j : 0; j2 < schemas[i2].nkeys; j2++) {
+					const struct cfg_key *k = &schemas[i2].keys[j2];
+					if (strcmp(k->section, sec) || declared_before(schemas, i2, j2))
+						continue; /* another section, or a shared key */
+					write_key(out, k, schemas[i2].target);
+				}
 		}
-	}
 }
 
 void cfg_explain(char err[CFG_ERR_MAX], const char *path, const char *const *ov, size_t nov,
@@ -685,6 +739,15 @@ void cfg_explain(char err[CFG_ERR_MAX], const char *path, const char *const *ov,
 {
 	char text[CFG_ERR_MAX];
 	snprintf(text, sizeof text, "%s", why); /* why may be err itself */
+	/* "section.key must ..." becomes "section.key: must ...": the key first,
+	 * then its problem, as in every other message */
+	size_t lead = strspn(text, "abcdefghijklmnopqrstuvwxyz0123456789_.");
+	if (lead > 2 && text[lead] == ' ' && memchr(text, '.', lead) && text[lead - 1] != '.') {
+		char keyed[CFG_ERR_MAX];
+		snprintf(keyed, sizeof keyed, "%.*s:%.*s", (int)lead, text, CFG_ERR_MAX - 80,
+			 text + lead);
+		memcpy(text, keyed, sizeof text);
+	}
 	const char *file = path ? path : "(defaults)";
 	int line = 0;
 	for (const char *p = text; *p && !line; p++) {

@@ -10,16 +10,19 @@
 #include "rtloop/rt_group.h"
 #include "shm/bus.h"
 
-static int check(struct stepperd_config *c, char err[CFG_ERR_MAX])
+static int check(struct stepperd_config *c, const char *path, const char *const *ov, size_t nov,
+		 char err[CFG_ERR_MAX])
 {
 	const struct stepperd_params *p = &c->off.stepperd;
 	const char *f = c->path;
 	char name[BUS_NAME_MAX];
+	char why_buf[CFG_ERR_MAX];
 	if (bus_format_name(name, c->off.rtl.bus.instance, CH_STEPPER) < 0) {
-		snprintf(err, CFG_ERR_MAX,
-			 "%s: bus.instance: \"%s\": letters, digits, '-' and '_' only, and short "
+		snprintf(why_buf, sizeof why_buf,
+			 "bus.instance: \"%s\": letters, digits, '-' and '_' only, and short "
 			 "enough for \"/<instance>.%s\" to fit %d bytes",
-			 f, c->off.rtl.bus.instance, CH_STEPPER, BUS_NAME_MAX);
+			 c->off.rtl.bus.instance, CH_STEPPER, BUS_NAME_MAX);
+		cfg_explain(err, path, ov, nov, why_buf);
 		return -1;
 	}
 	c->pulse = (struct stepperd_pulse_cfg){
@@ -41,16 +44,18 @@ static int check(struct stepperd_config *c, char err[CFG_ERR_MAX])
 	double pulse_ticks = fmax(1.0, ceil((double)c->pulse.dda.pulse_ns / (double)c->pulse.dda.tick_ns));
 	double max_rate = 1e9 / (2.0 * pulse_ticks * (double)c->pulse.dda.tick_ns);
 	if (why && p->v_max_m_s / c->pulse.dda.step_m > max_rate) {
-		snprintf(err, CFG_ERR_MAX,
-			 "%s: stepperd.v_max_m_s: %s: %g m/s is %.0f microsteps/s of %g m ([axial] "
+		snprintf(why_buf, sizeof why_buf,
+			 "stepperd.v_max_m_s: %s: %g m/s is %.0f microsteps/s of %g m ([axial] "
 			 "pitch_m, steps_per_rev, microsteps), stepperd.tick_s = %g s and "
 			 "stepperd.pulse_s = %g s allow %.0f: lower the speed or the pulse width",
-			 f, why, p->v_max_m_s, p->v_max_m_s / c->pulse.dda.step_m,
+			 why, p->v_max_m_s, p->v_max_m_s / c->pulse.dda.step_m,
 			 c->pulse.dda.step_m, p->tick_s, p->pulse_s, max_rate);
+		cfg_explain(err, path, ov, nov, why_buf);
 		return -1;
 	}
 	if (why) {
-		snprintf(err, CFG_ERR_MAX, "%s: stepperd: %s", f, why);
+		snprintf(why_buf, sizeof why_buf, "stepperd: %s", why);
+		cfg_explain(err, path, ov, nov, why_buf);
 		return -1;
 	}
 	return rt_group_of_key(f, "bus.group", c->off.rtl.bus.group, &c->bus_gid, err, CFG_ERR_MAX);
@@ -63,5 +68,5 @@ int stepperd_config_load(struct stepperd_config *c, const char *path, const char
 	snprintf(c->path, sizeof c->path, "%s", path ? path : "(defaults)");
 	if (offline_config_load(&c->off, path, ov, nov, err) < 0)
 		return -1;
-	return check(c, err);
+	return check(c, path, ov, nov, err);
 }

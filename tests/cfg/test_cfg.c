@@ -176,10 +176,10 @@ static void test_explain_names_the_line(void **state)
 	(void)state;
 	write_file(OK_DEVICE "[safety]\n\nwob_max_n = 5\n", strlen(OK_DEVICE) + 24);
 	cfg_explain(err, path, NULL, 0, "rig.j2_kgm2 must exceed safety.wob_max_n / 1000");
-	assert_true(strstr(err, ":5: rig.j2_kgm2 must exceed") != NULL);
+	assert_true(strstr(err, ":5: rig.j2_kgm2: must exceed") != NULL); /* key first */
 	const char *ov[] = { "rig.j2_kgm2=1" };
 	cfg_explain(err, path, ov, 1, "rig.j2_kgm2 must exceed safety.wob_max_n / 1000");
-	assert_true(strstr(err, ".ini: rig.j2_kgm2 must exceed") != NULL); /* from --set */
+	assert_true(strstr(err, ".ini: rig.j2_kgm2: must exceed") != NULL); /* from --set */
 	cfg_explain(err, path, NULL, 0, "plant.step_s: 0.001 s is too long");
 	assert_true(strstr(err, ".ini: plant.step_s: 0.001 s") != NULL); /* not in the file */
 	unlink(path);

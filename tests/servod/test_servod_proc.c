@@ -631,7 +631,7 @@ static void test_bad_config(void **state)
 	out[n > 0 ? n : 0] = '\0';
 	close(fd);
 	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 2);
-	assert_non_null(strstr(out, "servod.heartbeat_timeout_s must be at least 1.5"));
+	assert_non_null(strstr(out, "servod.heartbeat_timeout_s: must be at least 1.5"));
 	const char *argv3[] = { "-c", "config/sim.ini", "--set", "servod.node=128", NULL };
 	pid = spawn(argv3, &fd);
 	st = tu_wait_child(pid, 10000);

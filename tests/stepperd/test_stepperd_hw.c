@@ -133,8 +133,8 @@ static void test_config_errors_exit_2(void **state)
 		{ "[stepperd]\n\nbogus = 1\n", ":3: stepperd.bogus: unknown key in [stepperd]" },
 		{ "[stepperd]\ngpio = parallel\n", ":2: stepperd.gpio:" },
 		{ "[stepperd]\nv_max_m_s = 0.01\n",
-		  ": stepperd.v_max_m_s: speed limit needs more steps per second" },
-		{ "[stepperd]\ncapacity = 1000\n", ": stepperd.capacity: must be a power of two" },
+		  ":2: stepperd.v_max_m_s: speed limit needs more steps per second" },
+		{ "[stepperd]\ncapacity = 1000\n", ":2: stepperd.capacity: must be a power of two" },
 		{ "[rock]\nmu = -1\n", ":2: rock.mu: expected a number in" },
 		{ "[bus]\ngroup = nosuchgroup-sd\n", ": bus.group: no group \"nosuchgroup-sd\"" },
 	};

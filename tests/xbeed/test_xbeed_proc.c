@@ -596,7 +596,7 @@ static void test_bad_config_exits_2(void **state)
 	expect_refusal(args, want);
 
 	write_file(fx.ini, "[xbeed]\nbaud = 115201\n"); /* in range, but no termios speed */
-	snprintf(want, sizeof want, "xbeed: %s: xbeed.baud:", fx.ini);
+	snprintf(want, sizeof want, "xbeed: %s:2: xbeed.baud:", fx.ini);
 	expect_refusal(args, want);
 
 	const char *c = "-c config/sim.ini --set bus.instance=";
