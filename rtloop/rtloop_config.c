@@ -82,19 +82,9 @@ int rtl_config_load(struct rtl_config *c, const char *path, const char *const *o
 {
 	memset(c, 0, sizeof *c);
 	snprintf(c->path, sizeof c->path, "%s", path ? path : "(defaults)");
-	struct cfg_schema s[RTL_NSCHEMAS];
-	size_t n = rtl_schemas(c, s);
-	if (cfg_load(path, s, n, ov, nov, err) < 0)
+	/* every program's schemas and cross-checks, as every program loads them
+	 * (the drivers' too: a file one program refuses, all refuse) */
+	if (offline_config_load(&c->off, path, ov, nov, err) < 0)
 		return -1;
-	char perr[PLANT_ERR_MAX];
-	if (plant_params_check(&c->off.plant, perr) < 0) {
-		snprintf(err, CFG_ERR_MAX, "%s: %s", c->path, perr);
-		return -1;
-	}
-	const char *why = ctl_params_check(&c->off.ctl);
-	if (why) {
-		snprintf(err, CFG_ERR_MAX, "%s: %s", c->path, why);
-		return -1;
-	}
 	return check(c, err);
 }

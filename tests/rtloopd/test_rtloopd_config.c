@@ -74,13 +74,13 @@ static void test_config_errors_exit_2_with_file_and_line(void **state)
 		{ "[rock]\nmu = -1\n", ":2: rock.mu: expected a number in 0..100" },
 		{ "[control]\nwob_kp_m_s_per_n = 2\n", ":2: control.wob_kp_m_s_per_n: expected" },
 		{ "[rtlop]\npriority = 1\n", ":1: [rtlop]: unknown section" }, /* at its header */
-		{ "[control]\nwob_min_n = 200\n", ": control.wob_min_n must be below control.wob_max_n" },
-		{ "[bus]\ncmd_capacity = 1000\n", ": bus.cmd_capacity: 1000 is not a power of two" },
+		{ "[control]\nwob_min_n = 200\n", ":2: control.wob_min_n: must be below control.wob_max_n" },
+		{ "[bus]\ncmd_capacity = 1000\n", ":2: bus.cmd_capacity: 1000 is not a power of two" },
 		{ "[rtloop]\nsocket_group = nosuchgroup-rtd\n",
 		  ": rtloop.socket_group: no group \"nosuchgroup-rtd\"" },
-		{ "[rtloop]\nsocket_path = relative.sock\n", ": rtloop.socket_path: \"relative.sock\" is "
+		{ "[rtloop]\nsocket_path = relative.sock\n", ":2: rtloop.socket_path: \"relative.sock\" is "
 							     "not an absolute path" },
-		{ "[rtloop]\nloadcell_stale_s = 0.0001\n", ": rtloop.loadcell_stale_s: a window of" },
+		{ "[rtloop]\nloadcell_stale_s = 0.0001\n", ":2: rtloop.loadcell_stale_s: a window of" },
 	};
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		snprintf(msg, sizeof msg, "/tmp/rtd-cfg.%d.ini%s", (int)getpid(), cases[i].msg);
