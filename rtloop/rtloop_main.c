@@ -7,11 +7,13 @@
  * Exit status: 0 done; 1 a runtime failure; 2 a usage or configuration
  * error, or a refusal to run degraded (nothing was started).
  */
+#include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "rtloop/rtloop_config.h"
 #include "rtloop/rtloop_daemon.h"
 #include "rtloop/rtloop_latency.h"
@@ -63,14 +65,21 @@ int main(int argc, char **argv)
 		{ "help", no_argument, NULL, 'h' },
 		{ NULL, 0, NULL, 0 },
 	};
+	/* room for every --set and the three options that become one each */
 	const char *config = NULL, *sets[MAX_SETS + 3];
+	const char *period = NULL, *duration = NULL, *prio = NULL, *cpu = NULL;
 	size_t nsets = 0;
 	int latency = 0, dump = 0, c;
 	struct rtl_latency_opts lo = { .duration_s = 10 };
-	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
+	char q[RT_CLI_QUOTE_SIZE];
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":c:h", opts, NULL)) != -1) {
 		char *end;
 		switch (c) {
-		case 'c': config = optarg; break;
+		case 'c':
+			if (rt_cli_once("rtloop", "-c", &config, optarg) < 0)
+				return 2;
+			break;
 		case OPT_SET:
 			if (nsets == MAX_SETS) {
 				fprintf(stderr, "rtloop: more than %d --set options\n", MAX_SETS);
@@ -80,19 +89,32 @@ int main(int argc, char **argv)
 			break;
 		case OPT_LAT: latency = 1; break;
 		case OPT_DUMP: dump = 1; break;
-		case OPT_INPUTS: lo.inputs = optarg; break;
+		case OPT_INPUTS:
+			if (rt_cli_once("rtloop", "--inputs", &lo.inputs, optarg) < 0)
+				return 2;
+			break;
 		case OPT_DURATION:
+			if (rt_cli_once("rtloop", "--duration", &duration, optarg) < 0)
+				return 2;
+			errno = 0;
 			lo.duration_s = strtod(optarg, &end);
-			if (*end || !(lo.duration_s > 0 && lo.duration_s <= 86400)) {
-				fprintf(stderr, "rtloop: --duration %s: expected seconds in (0, 86400]\n",
-					optarg);
+			if (end == optarg || *end || errno ||
+			    !(lo.duration_s > 0 && lo.duration_s <= 86400)) {
+				fprintf(stderr, "rtloop: --duration \"%s\": expected seconds in (0, 86400]\n",
+					rt_cli_quote(q, optarg));
 				return 2;
 			}
 			break;
 		case OPT_PERIOD: {
+			if (rt_cli_once("rtloop", "--period-us", &period, optarg) < 0)
+				return 2;
+			errno = 0;
 			long us = strtol(optarg, &end, 10);
-			if (*end || us < 10 || us > 100000) {
-				fprintf(stderr, "rtloop: --period-us %s: expected 10..100000\n", optarg);
+			if (end == optarg || *end || errno || us < 10 || us > 100000) {
+				fprintf(stderr,
+					"rtloop: --period-us \"%s\": expected a whole number of "
+					"microseconds in 10..100000\n",
+					rt_cli_quote(q, optarg));
 				return 2;
 			}
 			snprintf(set_buf[0], sizeof set_buf[0], "control.period_s=%.6f", (double)us * 1e-6);
@@ -100,32 +122,44 @@ int main(int argc, char **argv)
 			break;
 		}
 		case OPT_PRIO:
+			if (rt_cli_once("rtloop", "--priority", &prio, optarg) < 0)
+				return 2;
 			snprintf(set_buf[1], sizeof set_buf[1], "rtloop.priority=%.40s", optarg);
 			sets[nsets++] = set_buf[1];
 			break;
 		case OPT_CPU:
+			if (rt_cli_once("rtloop", "--cpu", &cpu, optarg) < 0)
+				return 2;
 			snprintf(set_buf[2], sizeof set_buf[2], "rtloop.cpu=%.40s", optarg);
 			sets[nsets++] = set_buf[2];
 			break;
 		case 'h': usage(stdout); return 0;
-		default: usage(stderr); return 2;
+		default: return rt_cli_getopt_error("rtloop", c, argv);
 		}
 	}
 	if (optind < argc) {
-		fprintf(stderr, "rtloop: unexpected argument \"%s\"\n", argv[optind]);
-		usage(stderr);
+		fprintf(stderr, "rtloop: unexpected argument \"%s\" (see rtloop --help)\n",
+			rt_cli_quote(q, argv[optind]));
 		return 2;
 	}
 	if (!config && !latency && !dump) {
 		fprintf(stderr, "rtloop: -c FILE is required (the rig's configuration, e.g. "
-				"config/sim.ini)\n");
-		usage(stderr);
+				"config/sim.ini; see rtloop --help)\n");
 		return 2;
 	}
+	if ((period || duration || prio || cpu || lo.inputs) && !latency) {
+		fprintf(stderr, "rtloop: --period-us, --duration, --priority, --cpu and --inputs "
+				"belong to --latency-test (the daemon takes them from -c FILE)\n");
+		return 2;
+	}
+	if (config && rt_cli_input("rtloop", "-c", config) < 0)
+		return 2;
+	if (lo.inputs && rt_cli_input("rtloop", "--inputs", lo.inputs) < 0)
+		return 2;
 	static struct rtl_config cfg;
 	char err[CFG_ERR_MAX];
 	if (rtl_config_load(&cfg, config, sets, nsets, err) < 0) {
-		fprintf(stderr, "rtloop: %s\n", err);
+		rt_cli_print("rtloop", err);
 		return 2;
 	}
 	if (dump) {

@@ -44,7 +44,7 @@ int main(int argc, char **argv)
 	static struct stepperd_config cfg;
 	char err[CFG_ERR_MAX];
 	if (stepperd_config_load(&cfg, config, cli.sets, cli.nsets, err) < 0) {
-		fprintf(stderr, "stepperd: %s\n", err);
+		rt_cli_print("stepperd", err);
 		return 2;
 	}
 	if (cli.dump) {

@@ -16,7 +16,7 @@ int offline_daemon_start(int argc, char **argv, const char *prog, void (*usage)(
 		return rc;
 	char err[CFG_ERR_MAX];
 	if (offline_config_load(cfg, cli.config, cli.sets, cli.nsets, err) < 0) {
-		fprintf(stderr, "%s: %s\n", prog, err);
+		rt_cli_print(prog, err);
 		return 2;
 	}
 	if (cli.dump) {
@@ -29,14 +29,16 @@ int offline_daemon_start(int argc, char **argv, const char *prog, void (*usage)(
 	const struct rtl_bus_params *bus = &cfg->rtl.bus;
 	char name[BUS_NAME_MAX];
 	if (bus_format_name(name, bus->instance, channel) < 0) {
+		char qf[RT_CLI_QUOTE_SIZE], qi[RT_CLI_QUOTE_SIZE];
 		fprintf(stderr,
 			"%s: %s: bus.instance: \"%s\": letters, digits, '-' and '_' only, and short "
 			"enough for \"/<instance>.%s\" to fit %d bytes\n",
-			prog, f, bus->instance, channel, BUS_NAME_MAX);
+			prog, rt_cli_quote(qf, f), rt_cli_quote(qi, bus->instance), channel,
+			BUS_NAME_MAX);
 		return 2;
 	}
 	if (rt_group_of_key(f, "bus.group", bus->group, bus_gid, err, sizeof err) < 0) {
-		fprintf(stderr, "%s: %s\n", prog, err);
+		rt_cli_print(prog, err);
 		return 2;
 	}
 	return -1;

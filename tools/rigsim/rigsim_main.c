@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rigsim/emu.h"
 #include "tools/rigsim/offline.h"
 #include "tools/rigsim/offline_report.h"
@@ -72,15 +73,19 @@ int main(int argc, char **argv)
 		{ NULL, 0, NULL, 0 },
 	};
 	const char *config = NULL, *scenario = NULL, *out = NULL, *plateaus = NULL;
+	const char *decimate_arg = NULL;
 	const char *sets[MAX_SETS];
 	size_t nsets = 0;
 	unsigned long decimate = 1;
 	int offline = 0, json = 0, dump = 0, c;
-	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
+	char q[RT_CLI_QUOTE_SIZE];
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":c:h", opts, NULL)) != -1) {
+		int rc = 0;
 		switch (c) {
 		case OPT_OFFLINE: offline = 1; break;
-		case 'c': config = optarg; break;
-		case OPT_SCENARIO: scenario = optarg; break;
+		case 'c': rc = rt_cli_once("rigsim", "-c", &config, optarg); break;
+		case OPT_SCENARIO: rc = rt_cli_once("rigsim", "--scenario", &scenario, optarg); break;
 		case OPT_SET:
 			if (nsets == MAX_SETS) {
 				fprintf(stderr, "rigsim: more than %d --set options\n", MAX_SETS);
@@ -88,15 +93,18 @@ int main(int argc, char **argv)
 			}
 			sets[nsets++] = optarg;
 			break;
-		case OPT_OUT: out = optarg; break;
-		case OPT_PLATEAUS: plateaus = optarg; break;
+		case OPT_OUT: rc = rt_cli_once("rigsim", "--out", &out, optarg); break;
+		case OPT_PLATEAUS: rc = rt_cli_once("rigsim", "--plateaus", &plateaus, optarg); break;
 		case OPT_DECIMATE: {
+			if (rt_cli_once("rigsim", "--decimate", &decimate_arg, optarg) < 0)
+				return 2;
 			char *end;
 			errno = 0;
 			decimate = strtoul(optarg, &end, 10);
-			if (*end || errno || decimate < 1 || decimate > 1000000) {
+			if (end == optarg || *end || errno || optarg[0] == '-' || decimate < 1 ||
+			    decimate > 1000000) {
 				fprintf(stderr, "rigsim: --decimate: expected an integer in 1..1000000, got \"%s\"\n",
-					optarg);
+					rt_cli_quote(q, optarg));
 				return 2;
 			}
 			break;
@@ -104,17 +112,48 @@ int main(int argc, char **argv)
 		case OPT_JSON: json = 1; break;
 		case OPT_DUMP: dump = 1; break;
 		case 'h': usage(stdout); return 0;
-		default: usage(stderr); return 2;
+		default: return rt_cli_getopt_error("rigsim", c, argv);
 		}
+		if (rc < 0)
+			return 2;
 	}
 	if (optind < argc) {
-		fprintf(stderr, "rigsim: unexpected argument \"%s\" (see rigsim --help)\n", argv[optind]);
+		fprintf(stderr, "rigsim: unexpected argument \"%s\" (see rigsim --help)\n",
+			rt_cli_quote(q, argv[optind]));
+		return 2;
+	}
+	if (!offline && !dump && !config) {
+		/* the emulated rig takes bus instances, pty links and the CAN hub's
+		 * socket from the file: never from the defaults by accident */
+		fputs("rigsim: the emulated rig needs -c FILE (e.g. config/sim.ini); --offline and "
+		      "--dump-config run on the defaults without it (see rigsim --help)\n",
+		      stderr);
+		return 2;
+	}
+	if (!offline && (scenario || out || plateaus || json || decimate_arg)) {
+		fputs("rigsim: --scenario, --out, --plateaus, --decimate and --json belong to --offline "
+		      "(the emulated rig takes its commands from rtloop)\n",
+		      stderr);
+		return 2;
+	}
+	if (offline && !dump && !scenario) {
+		fputs("rigsim: --offline needs --scenario FILE (e.g. config/scenarios/stickslip.scn)\n",
+		      stderr);
+		return 2;
+	}
+	if (config && rt_cli_input("rigsim", "-c", config) < 0)
+		return 2;
+	if (scenario && !dump && rt_cli_input("rigsim", "--scenario", scenario) < 0)
+		return 2;
+	if ((out && !*out) || (plateaus && !*plateaus)) {
+		fprintf(stderr, "rigsim: %s: an empty file name (name the CSV file to write)\n",
+			out && !*out ? "--out" : "--plateaus");
 		return 2;
 	}
 	static struct offline_config cfg;
 	char err[CFG_ERR_MAX];
 	if (offline_config_load(&cfg, config, sets, nsets, err) < 0) {
-		fprintf(stderr, "rigsim: %s\n", err);
+		rt_cli_print("rigsim", err);
 		return 2;
 	}
 	if (dump) {
@@ -123,34 +162,24 @@ int main(int argc, char **argv)
 		cfg_write(stdout, s, n);
 		return fflush(stdout) == 0 ? 0 : 1;
 	}
-	if (!offline) {
-		if (scenario || out || plateaus || json) {
-			fputs("rigsim: --scenario, --out, --plateaus and --json belong to --offline (the "
-			      "emulated rig takes its commands from rtloop)\n",
-			      stderr);
-			return 2;
-		}
+	if (!offline)
 		return emu_run(&cfg);
-	}
-	if (!scenario) {
-		fputs("rigsim: --offline needs --scenario FILE (e.g. config/scenarios/stickslip.scn)\n",
-		      stderr);
-		return 2;
-	}
 	struct scn scn;
 	char serr[SCN_ERR_MAX];
 	if (scn_load(scenario, &scn, serr) < 0) {
-		fprintf(stderr, "rigsim: %s\n", serr);
+		rt_cli_print("rigsim", serr);
 		return 2;
 	}
 	FILE *csv = NULL, *plat = NULL;
 	if (out && !(csv = fopen(out, "w"))) {
-		fprintf(stderr, "rigsim: %s: cannot create: %s\n", out, strerror(errno));
+		fprintf(stderr, "rigsim: %s: cannot create: %s (--out)\n", rt_cli_quote(q, out),
+			strerror(errno));
 		scn_free(&scn);
 		return 1;
 	}
 	if (plateaus && !(plat = fopen(plateaus, "w"))) {
-		fprintf(stderr, "rigsim: %s: cannot create: %s\n", plateaus, strerror(errno));
+		fprintf(stderr, "rigsim: %s: cannot create: %s (--plateaus)\n",
+			rt_cli_quote(q, plateaus), strerror(errno));
 		if (csv)
 			fclose(csv);
 		scn_free(&scn);
@@ -171,7 +200,7 @@ int main(int argc, char **argv)
 		rc = -1;
 	}
 	if (rc < 0) {
-		fprintf(stderr, "rigsim: %s\n", err);
+		rt_cli_print("rigsim", err);
 		scn_free(&scn);
 		return strstr(err, "write failed") ? 1 : 2;
 	}
