@@ -8,7 +8,7 @@ RTCTL_SRC := $(sort $(wildcard tools/rtctl/rtctl*.c))
 RTCTL := $(BIN)/rtctl
 BINS += $(RTCTL)
 
-$(RTCTL): $(patsubst %.c,$(OBJ)/%.o,$(RTCTL_SRC)) $(OFFLINE_LIBS) $(LIBBUS)
+$(RTCTL): $(patsubst %.c,$(OBJ)/%.o,$(RTCTL_SRC)) $(OFFLINE_LIBS) $(LIBRTRUN) $(LIBBUS)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(LDFLAGS) $^ -o $@ $(OFFLINE_LDLIBS)

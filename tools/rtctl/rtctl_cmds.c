@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "rtloop/ctl_types.h"
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl.h"
 #include "tools/rtctl/rtctl_help.h"
 #include "tools/rtctl/rtctl_sock.h"
@@ -24,7 +25,7 @@ static int request(const struct rtctl *x, const char *line)
 	switch (rtctl_request(x, line, reply, sizeof reply)) {
 	case RR_OK: printf("%s\n", reply); return RTCTL_OK;
 	case RR_ERROR:
-		fprintf(stderr, "rtctl: rtloop refused \"%s\": %s\n", line, rtctl_reply_reason(reply));
+		rt_cli_printf("rtctl", "rtloop refused \"%s\": %s", line, rtctl_reply_reason(reply));
 		return RTCTL_FAIL;
 	case RR_UNREACHABLE: break;
 	}
@@ -36,11 +37,16 @@ static int set_line(const char *verb, int argc, char **argv, int from, char *lin
 {
 	if (argc - from > SET_MAX_PAIRS)
 		return rtctl_usage_error(verb, "at most %d KEY=VALUE pairs per request", SET_MAX_PAIRS);
+	char q[RT_CLI_QUOTE_SIZE];
 	size_t len = (size_t)snprintf(line, n, "set");
 	for (int i = from; i < argc; i++) {
 		const char *eq = strchr(argv[i], '=');
 		if (!eq || eq == argv[i] || !eq[1] || strchr(argv[i], ' '))
-			return rtctl_usage_error(verb, "expected KEY=VALUE, got \"%s\"", argv[i]);
+			return rtctl_usage_error(verb, "expected KEY=VALUE, got \"%s\"",
+						 rt_cli_quote(q, argv[i]));
+		if (strpbrk(argv[i], "\t\r\n"))
+			return rtctl_usage_error(verb, "\"%s\": a tab or line break in KEY=VALUE",
+						 rt_cli_quote(q, argv[i]));
 		int w = snprintf(line + len, n - len, " %s", argv[i]);
 		if (w < 0 || (size_t)w >= n - len)
 			return rtctl_usage_error(verb, "the request is longer than %d bytes",
@@ -62,9 +68,11 @@ int rtctl_set(const struct rtctl *x, int argc, char **argv)
 int rtctl_mode(const struct rtctl *x, int argc, char **argv)
 {
 	enum ctl_mode m;
+	char q[RT_CLI_QUOTE_SIZE];
 	if (argc < 2 || ctl_mode_parse(argv[1], &m) < 0)
-		return rtctl_usage_error("mode", "expected idle, open-loop, wob, feedback or sweep%s%s",
-					 argc < 2 ? "" : ", got ", argc < 2 ? "" : argv[1]);
+		return rtctl_usage_error("mode", "expected idle, open-loop, wob, feedback or sweep%s%s%s",
+					 argc < 2 ? "" : ", got \"", argc < 2 ? "" : rt_cli_quote(q, argv[1]),
+					 argc < 2 ? "" : "\"");
 	if (argc > 2) {
 		char line[RTCTL_LINE_MAX];
 		int rc = set_line("mode", argc, argv, 2, line, sizeof line);
@@ -80,10 +88,13 @@ int rtctl_get(const struct rtctl *x, int argc, char **argv)
 {
 	if (argc > 2)
 		return rtctl_usage_error("get", "expected at most one SECTION.KEY");
-	char line[RTCTL_LINE_MAX];
+	char line[RTCTL_LINE_MAX], q[RT_CLI_QUOTE_SIZE];
+	if (argc == 2 && (!argv[1][0] || strpbrk(argv[1], " \t\r\n")))
+		return rtctl_usage_error("get", "expected SECTION.KEY, got \"%s\"",
+					 rt_cli_quote(q, argv[1]));
 	if (snprintf(line, sizeof line, "get%s%s", argc == 2 ? " " : "", argc == 2 ? argv[1] : "") >=
 	    (int)sizeof line)
-		return rtctl_usage_error("get", "key too long");
+		return rtctl_usage_error("get", "key too long (\"%s\")", rt_cli_quote(q, argv[1]));
 	static char reply[RTCTL_REPLY_MAX];
 	enum rtctl_reply r = rtctl_request(x, line, reply, sizeof reply);
 	if (r == RR_UNREACHABLE)

@@ -14,6 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl.h"
 
 static int64_t window_of(double period_s, double margin_s)
@@ -29,25 +30,26 @@ int rtctl_setup(struct rtctl *x, const char *path, const char *instance, const c
 		file = RTCTL_DEFAULT_CONFIG;
 	char err[CFG_ERR_MAX];
 	if (offline_config_load(&x->cfg, file, NULL, 0, err) < 0) {
-		fprintf(stderr, "rtctl: %s\n", err);
+		rt_cli_print("rtctl", err);
 		return -1;
 	}
 	snprintf(x->config_src, sizeof x->config_src, "%s", file ? file : "built-in defaults");
 	snprintf(x->config_path, sizeof x->config_path, "%s", file ? file : "");
 	const char *inst = instance ? instance : x->cfg.rtl.bus.instance;
 	char name[BUS_NAME_MAX];
+	char q[RT_CLI_QUOTE_SIZE];
 	if (strlen(inst) >= sizeof x->instance || bus_format_name(name, inst, "loadcell") < 0) {
 		fprintf(stderr,
 			"rtctl: instance \"%s\": letters, digits, '-' and '_' only, and short enough "
 			"for a channel name (bus.instance or --instance)\n",
-			inst);
+			rt_cli_quote(q, inst));
 		return -1;
 	}
 	snprintf(x->instance, sizeof x->instance, "%s", inst);
 	const char *sock = socket ? socket : x->cfg.rtl.rt.socket_path;
 	if (strlen(sock) >= sizeof x->socket_path) {
-		fprintf(stderr, "rtctl: socket path \"%s\" is longer than %zu bytes\n", sock,
-			sizeof x->socket_path - 1);
+		fprintf(stderr, "rtctl: socket path \"%s\" is longer than %zu bytes\n",
+			rt_cli_quote(q, sock), sizeof x->socket_path - 1);
 		return -1;
 	}
 	snprintf(x->socket_path, sizeof x->socket_path, "%s", sock);

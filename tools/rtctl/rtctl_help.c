@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl.h"
 #include "tools/rtctl/rtctl_help.h"
 
@@ -27,7 +28,7 @@ static const char overview[] =
 	"  estop | reset                    trip now; clear a latched trip\n"
 	"  tare                             the load cell's zero (rig at rest)\n"
 	"  latency                          rtloop's wake-up latency histogram\n"
-	"  record FILE.csv [--duration S] [--channels LIST]\n"
+	"  record FILE.csv [--duration S] [--channels LIST] [--priority P]\n"
 	"  sweep [--out PLATEAUS.csv]       the identification sweep's plateau table\n"
 	"  run SCENARIO.scn [--record FILE.csv]\n"
 	"\n"
@@ -90,6 +91,7 @@ static const struct verb_help helps[] = {
 	  "mean, p50, p99, p99.9, max, overruns, compute time) and a histogram table.\n" },
 	{ "record",
 	  "usage: rtctl record FILE.csv [--duration S] [--channels xbee,servo,...]\n"
+	  "                    [--priority P]\n"
 	  "\n"
 	  "Records every record of the chosen channels (default: every channel present)\n"
 	  "from now on, merged on the monotonic time base into one CSV: a row per record,\n"
@@ -98,7 +100,11 @@ static const struct verb_help helps[] = {
 	  "channel's columns and leaves the others empty. Records lost to lapping,\n"
 	  "heartbeat gaps, deaths and restarts are reported on stderr and as `#` comment\n"
 	  "lines in place; the counts per channel end the file. Until --duration S, or\n"
-	  "until interrupted (Ctrl-C ends the file cleanly).\n" },
+	  "until interrupted (Ctrl-C ends the file cleanly).\n"
+	  "  --priority P  record at SCHED_FIFO priority P (1..99; root or RLIMIT_RTPRIO),\n"
+	  "                below the rig's real-time threads (rtloop 80): a busy machine\n"
+	  "                then cannot hold the recorder off for longer than the rings\n"
+	  "                hold (bus.ring_s; at 10 kHz it needs a fifth of a core)\n" },
 	{ "sweep",
 	  "usage: rtctl sweep [--out PLATEAUS.csv] [--timeout S] [--record FILE.csv]\n"
 	  "\n"
@@ -133,11 +139,13 @@ const char *rtctl_help_text(const char *verb)
 
 int rtctl_usage_error(const char *verb, const char *fmt, ...)
 {
+	static char msg[2048];
 	va_list ap;
 	va_start(ap, fmt);
-	fprintf(stderr, "rtctl %s: ", verb);
-	vfprintf(stderr, fmt, ap);
-	fprintf(stderr, " (rtctl %s --help)\n", verb);
+	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
+	char prog[64];
+	snprintf(prog, sizeof prog, "rtctl %s", verb);
+	rt_cli_printf(prog, "%s (rtctl %s --help)", msg, verb);
 	return RTCTL_USAGE;
 }

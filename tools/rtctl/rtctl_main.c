@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl.h"
 #include "tools/rtctl/rtctl_help.h"
 
@@ -26,7 +27,9 @@ static const struct verb verbs[] = {
 
 static int usage(const char *msg, const char *arg)
 {
-	fprintf(stderr, "rtctl: %s%s%s (rtctl --help)\n", msg, arg ? ": " : "", arg ? arg : "");
+	char q[RT_CLI_QUOTE_SIZE];
+	fprintf(stderr, "rtctl: %s%s%s%s (rtctl --help)\n", msg, arg ? " \"" : "",
+		arg ? rt_cli_quote(q, arg) : "", arg ? "\"" : "");
 	return RTCTL_USAGE;
 }
 
@@ -48,7 +51,8 @@ int main(int argc, char **argv)
 			return usage("unknown option", a);
 		if (i + 1 >= argc)
 			return usage("option needs a value", a);
-		*slot = argv[++i];
+		if (rt_cli_once("rtctl", a, slot, argv[++i]) < 0)
+			return RTCTL_USAGE;
 	}
 	if (i >= argc)
 		return usage("no verb given", NULL);
@@ -62,6 +66,8 @@ int main(int argc, char **argv)
 		fputs(rtctl_help_text(v->name), stdout);
 		return RTCTL_OK;
 	}
+	if (config && rt_cli_input("rtctl", "-c", config) < 0)
+		return RTCTL_USAGE;
 	static struct rtctl x;
 	if (rtctl_setup(&x, config, instance, socket) < 0)
 		return RTCTL_USAGE;

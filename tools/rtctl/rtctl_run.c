@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "tools/rigsim/scenario.h"
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl_help.h"
 #include "tools/rtctl/rtctl_phases.h"
 #include "tools/rtctl/rtctl_rec.h"
@@ -51,22 +52,30 @@ int rtctl_run(const struct rtctl *x, int argc, char **argv)
 {
 	const char *path = NULL, *rec_path = NULL;
 	bool idle_at_end = false;
+	char q[RT_CLI_QUOTE_SIZE];
 	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--record") == 0 && i + 1 < argc)
-			rec_path = argv[++i];
-		else if (strcmp(argv[i], "--idle-at-end") == 0)
+		if (strcmp(argv[i], "--record") == 0) {
+			if (rtctl_opt_value("run", argc, argv, &i, &rec_path) != RTCTL_OK)
+				return RTCTL_USAGE;
+		} else if (strcmp(argv[i], "--idle-at-end") == 0) {
 			idle_at_end = true;
-		else if (argv[i][0] == '-' || path)
-			return rtctl_usage_error("run", "unexpected argument \"%s\"", argv[i]);
-		else
+		} else if (argv[i][0] == '-' || path) {
+			return rtctl_usage_error("run", "unexpected argument \"%s\"",
+						 rt_cli_quote(q, argv[i]));
+		} else {
 			path = argv[i];
+		}
 	}
 	if (!path)
 		return rtctl_usage_error("run", "expected a scenario file SCENARIO.scn");
+	if (rt_cli_input("rtctl run", "SCENARIO.scn", path) < 0)
+		return RTCTL_USAGE;
+	if (rec_path && rt_cli_output("rtctl run", "--record", rec_path) < 0)
+		return *rec_path ? RTCTL_FAIL : RTCTL_USAGE;
 	static struct scn s;
 	char err[SCN_ERR_MAX];
 	if (scn_load(path, &s, err) < 0) {
-		fprintf(stderr, "rtctl run: %s\n", err);
+		rt_cli_print("rtctl run", err);
 		return RTCTL_USAGE;
 	}
 	rtctl_catch_signals();

@@ -8,11 +8,13 @@
  * clear); elsewhere refreshes are successive blocks (text separated by a
  * blank line, JSON one object per line), never escape codes.
  */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl_help.h"
 #include "tools/rtctl/rtctl_snap.h"
 
@@ -21,24 +23,36 @@ int rtctl_status(const struct rtctl *x, int argc, char **argv)
 	bool json = false, watch = false;
 	double every_s = 1.0;
 	long count = 0;
+	const char *count_arg = NULL;
+	char q[RT_CLI_QUOTE_SIZE];
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--json") == 0) {
 			json = true;
 		} else if (strcmp(argv[i], "--watch") == 0) {
+			if (watch)
+				return rtctl_usage_error("status", "--watch given twice: give it once");
 			watch = true;
 			if (i + 1 < argc && argv[i + 1][0] != '-' &&
 			    rtctl_parse_seconds(argv[i + 1], &every_s) == 0)
 				i++;
 			else if (i + 1 < argc && argv[i + 1][0] != '-')
 				return rtctl_usage_error("status", "--watch: \"%s\" is not a number of "
-							 "seconds > 0", argv[i + 1]);
-		} else if (strcmp(argv[i], "--count") == 0 && i + 1 < argc) {
+							 "seconds > 0", rt_cli_quote(q, argv[i + 1]));
+			if (every_s > 86400)
+				return rtctl_usage_error("status", "--watch: at most 86400 s between refreshes");
+		} else if (strcmp(argv[i], "--count") == 0) {
+			if (rtctl_opt_value("status", argc, argv, &i, &count_arg) != RTCTL_OK)
+				return RTCTL_USAGE;
 			char *end;
-			count = strtol(argv[++i], &end, 10);
-			if (*end || count <= 0)
-				return rtctl_usage_error("status", "--count: expected a whole number > 0");
+			errno = 0;
+			count = strtol(count_arg, &end, 10);
+			if (end == count_arg || *end || errno || count <= 0 || count > 1000000000)
+				return rtctl_usage_error("status", "--count: expected a whole number in "
+							 "1..1000000000, got \"%s\"",
+							 rt_cli_quote(q, count_arg));
 		} else {
-			return rtctl_usage_error("status", "unknown argument \"%s\"", argv[i]);
+			return rtctl_usage_error("status", "unknown argument \"%s\"",
+						 rt_cli_quote(q, argv[i]));
 		}
 	}
 	if (count && !watch)

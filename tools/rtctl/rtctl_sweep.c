@@ -28,6 +28,7 @@
 
 #include "rtloop/ctl_sweep.h"
 #include "tools/rigsim/offline_plateaus.h"
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl_chan.h"
 #include "tools/rtctl/rtctl_help.h"
 #include "tools/rtctl/rtctl_rec.h"
@@ -160,20 +161,28 @@ static int write_table(const struct rtctl *x, const char *out, const struct ctl_
 
 int rtctl_sweep(const struct rtctl *x, int argc, char **argv)
 {
-	const char *out = NULL, *rec_path = NULL;
+	const char *out = NULL, *rec_path = NULL, *tmo = NULL;
 	double timeout_s = 0;
+	char q[RT_CLI_QUOTE_SIZE];
 	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
-			out = argv[++i];
-		else if (strcmp(argv[i], "--record") == 0 && i + 1 < argc)
-			rec_path = argv[++i];
-		else if (strcmp(argv[i], "--timeout") == 0 && i + 1 < argc) {
-			if (rtctl_parse_seconds(argv[++i], &timeout_s) < 0)
-				return rtctl_usage_error("sweep", "--timeout: \"%s\" is not a number of "
-							 "seconds > 0", argv[i]);
-		} else
-			return rtctl_usage_error("sweep", "unexpected argument \"%s\"", argv[i]);
+		const char **slot = strcmp(argv[i], "--out") == 0	  ? &out
+				    : strcmp(argv[i], "--record") == 0  ? &rec_path
+				    : strcmp(argv[i], "--timeout") == 0 ? &tmo
+									: NULL;
+		if (!slot)
+			return rtctl_usage_error("sweep", "unexpected argument \"%s\"",
+						 rt_cli_quote(q, argv[i]));
+		if (rtctl_opt_value("sweep", argc, argv, &i, slot) != RTCTL_OK)
+			return RTCTL_USAGE;
+		if (slot == &tmo && (rtctl_parse_seconds(tmo, &timeout_s) < 0 || timeout_s > 86400))
+			return rtctl_usage_error("sweep", "--timeout: \"%s\" is not a number of "
+						 "seconds in (0, 86400]", rt_cli_quote(q, tmo));
 	}
+	/* the files first: a sweep takes minutes, a bad path must not wait for its end */
+	if (out && rt_cli_output("rtctl sweep", "--out", out) < 0)
+		return *out ? RTCTL_FAIL : RTCTL_USAGE;
+	if (rec_path && rt_cli_output("rtctl sweep", "--record", rec_path) < 0)
+		return *rec_path ? RTCTL_FAIL : RTCTL_USAGE;
 	struct ctl_control_params cp;
 	if (live_params(x, &cp) < 0)
 		return RTCTL_FAIL;

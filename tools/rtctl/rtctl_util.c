@@ -10,7 +10,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl.h"
+#include "tools/rtctl/rtctl_help.h"
 
 static volatile sig_atomic_t interrupted;
 
@@ -48,6 +50,19 @@ bool rtctl_wants_help(int argc, char **argv)
 		if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0)
 			return true;
 	return false;
+}
+
+int rtctl_opt_value(const char *verb, int argc, char **argv, int *i, const char **slot)
+{
+	char q[RT_CLI_QUOTE_SIZE], q2[RT_CLI_QUOTE_SIZE];
+	const char *opt = argv[*i];
+	if (*i + 1 >= argc)
+		return rtctl_usage_error(verb, "%s needs a value", opt);
+	if (*slot)
+		return rtctl_usage_error(verb, "%s given twice (\"%s\", then \"%s\"): give it once", opt,
+					 rt_cli_quote(q, *slot), rt_cli_quote(q2, argv[*i + 1]));
+	*slot = argv[++*i];
+	return RTCTL_OK;
 }
 
 int rtctl_parse_seconds(const char *s, double *out)
