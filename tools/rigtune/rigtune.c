@@ -15,7 +15,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rigtune/rigtune_cli.h"
+
+/* Bounds of the operating point and of margins' delay (beyond 100 s the
+ * frequency grid the delay needs outgrows memory). */
+#define MAX_WOB_N 1e4
+#define MAX_RPM 1e4
+#define MAX_DELAY_S 100.0
 
 enum {
 	O_CFG = 1 << 0,    /* -c, --set, --wob, --rpm */
@@ -70,12 +77,14 @@ static const struct opt opts[] = {
 
 void rt_err(const char *fmt, ...)
 {
+	/* every message through one escape: nothing the user typed reaches the
+	 * terminal raw or whole (rt_cli.h) */
+	static char msg[2048];
 	va_list ap;
 	va_start(ap, fmt);
-	fputs("rigtune: ", stderr);
-	vfprintf(stderr, fmt, ap);
-	fputc('\n', stderr);
+	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
+	rt_cli_print("rigtune", msg);
 }
 
 static int parse_double(const char *name, const char *s, double *v)
@@ -84,7 +93,8 @@ static int parse_double(const char *name, const char *s, double *v)
 	errno = 0;
 	*v = strtod(s, &end);
 	if (end == s || *end || errno == ERANGE || !isfinite(*v)) {
-		rt_err("--%s: expected a number, got \"%s\"", name, s);
+		char q[RT_CLI_QUOTE_SIZE];
+		rt_err("--%s: expected a number, got \"%s\"", name, rt_cli_quote(q, s));
 		return -1;
 	}
 	return 0;
@@ -96,10 +106,26 @@ static int parse_int(const char *name, const char *s, int lo, int hi, int *v)
 	if (parse_double(name, s, &d) < 0)
 		return -1;
 	if (d != floor(d) || d < lo || d > hi) {
-		rt_err("--%s: expected a whole number from %d to %d, got \"%s\"", name, lo, hi, s);
+		char q[RT_CLI_QUOTE_SIZE];
+		rt_err("--%s: expected a whole number from %d to %d, got \"%s\"", name, lo, hi,
+		       rt_cli_quote(q, s));
 		return -1;
 	}
 	*v = (int)d;
+	return 0;
+}
+
+/* A number in (0, hi], in unit. */
+static int parse_positive(const char *name, const char *s, double hi, const char *unit, double *v)
+{
+	if (parse_double(name, s, v) < 0)
+		return -1;
+	if (!(*v > 0 && *v <= hi)) {
+		char q[RT_CLI_QUOTE_SIZE];
+		rt_err("--%s: expected a number in (0, %g] %s, got \"%s\"", name, hi, unit,
+		       rt_cli_quote(q, s));
+		return -1;
+	}
 	return 0;
 }
 
@@ -121,14 +147,15 @@ static int parse_range(const char *name, const char *s, bool steps, struct rt_ra
 	r->n = 0;
 	if (c && parse_int(name, c, 1, 10000, &r->n) < 0)
 		return -1;
+	char q[RT_CLI_QUOTE_SIZE];
 	if (!(r->lo < r->hi)) {
-		rt_err("--%s: the range must have LO < HI, got \"%s\"", name, s);
+		rt_err("--%s: the range must have LO < HI, got \"%s\"", name, rt_cli_quote(q, s));
 		return -1;
 	}
 	r->set = true;
 	return 0;
 bad:
-	rt_err("--%s: expected LO:HI%s, got \"%s\"", name, steps ? "[:N]" : "", s);
+	rt_err("--%s: expected LO:HI%s, got \"%s\"", name, steps ? "[:N]" : "", rt_cli_quote(q, s));
 	return -1;
 }
 
@@ -151,10 +178,10 @@ static int apply(struct rt_opts *o, const struct opt *op, const char *val)
 		o->sets[o->nsets++] = val;
 	} else if (!strcmp(n, "wob")) {
 		o->have_wob = true;
-		return parse_double(n, val, &o->wob_n);
+		return parse_positive(n, val, MAX_WOB_N, "N", &o->wob_n);
 	} else if (!strcmp(n, "rpm")) {
 		o->have_rpm = true;
-		return parse_double(n, val, &o->rpm);
+		return parse_positive(n, val, MAX_RPM, "RPM", &o->rpm);
 	} else if (!strcmp(n, "k")) {
 		o->have_k = true;
 		return parse_double(n, val, &o->k);
@@ -162,6 +189,10 @@ static int apply(struct rt_opts *o, const struct opt *op, const char *val)
 		o->have_zc = true;
 		return parse_double(n, val, &o->zc);
 	} else if (!strcmp(n, "output")) {
+		if (!*val) {
+			rt_err("-o: an empty prefix (the files are PREFIX.csv, PREFIX.png, PREFIX.gp)");
+			return -1;
+		}
 		o->out = val;
 	} else if (!strcmp(n, "k-range")) {
 		return parse_range(n, val, false, &o->k_range);
@@ -189,7 +220,14 @@ static int apply(struct rt_opts *o, const struct opt *op, const char *val)
 	} else if (!strcmp(n, "den")) {
 		o->den = val;
 	} else if (!strcmp(n, "delay")) {
-		return parse_double(n, val, &o->delay_s);
+		if (parse_double(n, val, &o->delay_s) < 0)
+			return -1;
+		if (!(o->delay_s >= 0 && o->delay_s <= MAX_DELAY_S)) {
+			char q[RT_CLI_QUOTE_SIZE];
+			rt_err("--delay: expected a delay in [0, %g] s, got \"%s\"", MAX_DELAY_S,
+			       rt_cli_quote(q, val));
+			return -1;
+		}
 	}
 	return 0;
 }
@@ -224,13 +262,15 @@ static bool is_option(const char *a)
 
 static int parse(int argc, char **argv, struct rt_opts *o, unsigned *seen)
 {
+	const char *given[sizeof opts / sizeof opts[0]] = { 0 }; /* single-valued options */
+	char q[RT_CLI_QUOTE_SIZE];
 	*seen = 0;
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i];
 		if (!strcmp(a, "--")) {
 			for (i++; i < argc; i++) {
 				if (o->npos == RT_MAX_POS) {
-					rt_err("too many arguments (\"%s\")", argv[i]);
+					rt_err("too many arguments (\"%s\")", rt_cli_quote(q, argv[i]));
 					return -1;
 				}
 				o->pos[o->npos++] = argv[i];
@@ -246,7 +286,7 @@ static int parse(int argc, char **argv, struct rt_opts *o, unsigned *seen)
 					continue;
 			}
 			if (o->npos == RT_MAX_POS) {
-				rt_err("too many arguments (\"%s\")", a);
+				rt_err("too many arguments (\"%s\")", rt_cli_quote(q, a));
 				return -1;
 			}
 			o->pos[o->npos++] = a;
@@ -255,7 +295,7 @@ static int parse(int argc, char **argv, struct rt_opts *o, unsigned *seen)
 		const char *val;
 		const struct opt *op = find_opt(a, &val);
 		if (!op) {
-			rt_err("unknown option \"%s\" (see rigtune --help)", a);
+			rt_err("unknown option \"%s\" (see rigtune --help)", rt_cli_quote(q, a));
 			return -1;
 		}
 		if (!op->group) {
@@ -273,6 +313,12 @@ static int parse(int argc, char **argv, struct rt_opts *o, unsigned *seen)
 			rt_err("--%s takes no value", op->lng);
 			return -1;
 		}
+		if (op->arg && strcmp(op->lng, "set") != 0) {
+			char opt[32];
+			snprintf(opt, sizeof opt, "--%s", op->lng);
+			if (rt_cli_once("rigtune", opt, &given[op - opts], val) < 0)
+				return -1;
+		}
 		if (apply(o, op, val) < 0)
 			return -1;
 	}
@@ -288,7 +334,8 @@ int main(int argc, char **argv)
 	/* "rigtune help [VERB]" */
 	if (!o.verb && o.npos >= 1 && !strcmp(o.pos[0], "help")) {
 		if (!rt_help(o.npos >= 2 ? o.pos[1] : NULL)) {
-			rt_err("no such verb \"%s\" (see rigtune --help)", o.pos[1]);
+			char q[RT_CLI_QUOTE_SIZE];
+			rt_err("no such verb \"%s\" (see rigtune --help)", rt_cli_quote(q, o.pos[1]));
 			return RT_USAGE;
 		}
 		return rt_finish(RT_OK);
@@ -299,7 +346,8 @@ int main(int argc, char **argv)
 	}
 	if (!o.verb) {
 		if (o.npos > 0) {
-			rt_err("unknown verb \"%s\" (see rigtune --help)", o.pos[0]);
+			char q[RT_CLI_QUOTE_SIZE];
+			rt_err("unknown verb \"%s\" (see rigtune --help)", rt_cli_quote(q, o.pos[0]));
 			return RT_USAGE;
 		}
 		o.verb = "summary";
@@ -322,5 +370,7 @@ int main(int argc, char **argv)
 		       v->npos, v->npos == 1 ? "" : "s", o.npos, v->name);
 		return RT_USAGE;
 	}
+	if (o.config && rt_cli_input("rigtune", "-c", o.config) < 0)
+		return RT_USAGE;
 	return rt_finish(v->run(&o));
 }

@@ -25,7 +25,7 @@ $(LIBTUNE): $(patsubst %.c,$(OBJ)/%.o,$(TUNE_SRC))
 # The configuration is loaded through rigsim's offline_config_load (every
 # section of the rig's files; liboffline by path: tools/rigsim's fragment is
 # read after this one).
-$(RIGTUNE): $(patsubst %.c,$(OBJ)/%.o,$(RIGTUNE_SRC)) $(TUNE_LIBS)
+$(RIGTUNE): $(patsubst %.c,$(OBJ)/%.o,$(RIGTUNE_SRC)) $(TUNE_LIBS) $(LIBRTRUN)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(LDFLAGS) $^ -o $@ $(TUNE_LDLIBS)

@@ -121,6 +121,14 @@ int rt_margins(const struct rt_opts *o)
 		rt_err("margins: %s", err);
 		return RT_USAGE;
 	}
+	bool zero = true;
+	for (int i = 0; i <= tf.num.deg; i++)
+		zero = zero && tf.num.c[i] == 0.0;
+	if (zero) {
+		rt_err("margins: --num: every coefficient is zero: L(s) = 0 has no margins (give the "
+		       "loop's numerator)");
+		return RT_USAGE;
+	}
 	if (tune_margins_compute(&tf, &m, err) < 0) {
 		rt_err("margins: %s", err);
 		return RT_FAIL;
