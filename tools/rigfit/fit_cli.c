@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rigfit/fit_cli.h"
 
 int fit_common_opt(struct fit_common *c, int opt, const char *arg)
@@ -14,14 +15,14 @@ int fit_common_opt(struct fit_common *c, int opt, const char *arg)
 	switch (opt) {
 	case FIT_OPT_MAP:
 		if (fit_map_parse(&c->map, arg, err) < 0) {
-			fprintf(stderr, "rigfit: %s\n", err);
+			rt_cli_print("rigfit", err);
 			return -1;
 		}
 		return 1;
 	case FIT_OPT_JSON: c->json = true; return 1;
-	case FIT_OPT_PNG: c->png = arg; return 1;
+	case FIT_OPT_PNG: return rt_cli_once("rigfit", "--png", &c->png, arg) < 0 ? -1 : 1;
 	case FIT_OPT_TRUTH: c->truth = true; return 1;
-	case 'c': c->config = arg; return 1;
+	case 'c': return rt_cli_once("rigfit", "-c", &c->config, arg) < 0 ? -1 : 1;
 	case FIT_OPT_SET:
 		if (c->nsets == FIT_MAX_SETS) {
 			fprintf(stderr, "rigfit: more than %d --set options\n", FIT_MAX_SETS);
@@ -39,8 +40,9 @@ int fit_cli_number(const char *opt, const char *arg, double lo, double hi, doubl
 	errno = 0;
 	double v = strtod(arg, &end);
 	if (!*arg || *end || errno || !isfinite(v) || v < lo || v > hi) {
+		char q[RT_CLI_QUOTE_SIZE];
 		fprintf(stderr, "rigfit: %s: expected a number in [%g, %g], got \"%s\"\n", opt, lo, hi,
-			arg);
+			rt_cli_quote(q, arg));
 		return -1;
 	}
 	*out = v;
@@ -51,9 +53,13 @@ int fit_cli_read(const struct fit_common *c, const char *verb, const char *path,
 		 const struct fit_col *cols, size_t ncols, struct fit_csv *t)
 {
 	char err[FIT_ERR_MAX];
+	char what[64];
+	snprintf(what, sizeof what, "the %s input", verb ? verb : "rigfit");
+	if (rt_cli_input("rigfit", what, path) < 0)
+		return FIT_EXIT_USAGE;
 	int rc = fit_map_read(&c->map, verb, path, cols, ncols, t, err);
 	if (rc < 0) {
-		fprintf(stderr, "rigfit: %s\n", err);
+		rt_cli_print("rigfit", err);
 		return FIT_EXIT_USAGE;
 	}
 	if (t->nrows == 0) {
@@ -75,9 +81,11 @@ int fit_cli_config(const struct fit_common *c, struct offline_config *cfg, bool 
 		}
 		return 0;
 	}
+	if (rt_cli_input("rigfit", "-c", c->config) < 0)
+		return FIT_EXIT_USAGE;
 	char err[CFG_ERR_MAX];
 	if (offline_config_load(cfg, c->config, c->sets, c->nsets, err) < 0) {
-		fprintf(stderr, "rigfit: %s\n", err);
+		rt_cli_print("rigfit", err);
 		return FIT_EXIT_USAGE;
 	}
 	*loaded = true;

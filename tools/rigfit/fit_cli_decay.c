@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rigfit/fit_cli.h"
 #include "tools/rigfit/fit_decay.h"
 #include "tools/rigfit/fit_plot.h"
@@ -73,7 +74,9 @@ static int parse(int argc, char **argv, struct decay_cli *D, const char **path)
 		{ NULL, 0, NULL, 0 },
 	};
 	int c, r = 0;
-	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
+	optind = 1;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":c:h", opts, NULL)) != -1) {
 		int h = fit_common_opt(&D->c, c, optarg);
 		if (h < 0)
 			return FIT_EXIT_USAGE;
@@ -85,7 +88,7 @@ static int parse(int argc, char **argv, struct decay_cli *D, const char **path)
 		case O_J2: r = fit_cli_number("--j2", optarg, 1e-12, 1e9, &D->j2); break;
 		case O_GIVEN:
 			if (strcmp(optarg, "kt") && strcmp(optarg, "j2")) {
-				fprintf(stderr, "rigfit: --given: expected kt or j2, got \"%s\"\n", optarg);
+				rt_cli_printf("rigfit", "--given: expected kt or j2, got \"%.64s\"", optarg);
 				return FIT_EXIT_USAGE;
 			}
 			D->given_j2 = !strcmp(optarg, "j2");
@@ -93,7 +96,7 @@ static int parse(int argc, char **argv, struct decay_cli *D, const char **path)
 			break;
 		case O_SIGNAL:
 			if (strcmp(optarg, "omega2") && strcmp(optarg, "windup")) {
-				fprintf(stderr, "rigfit: --signal: expected omega2 or windup, got \"%s\"\n",
+				rt_cli_printf("rigfit", "--signal: expected omega2 or windup, got \"%.64s\"",
 					optarg);
 				return FIT_EXIT_USAGE;
 			}
@@ -106,7 +109,7 @@ static int parse(int argc, char **argv, struct decay_cli *D, const char **path)
 			break;
 		case O_SETTLE: r = fit_cli_number("--settle", optarg, 0, 1e4, &D->o.settle_s); break;
 		case O_WOBOFF: r = fit_cli_number("--wob-off", optarg, 0, 1e6, &D->o.wob_off_n); break;
-		default: usage(stderr); return FIT_EXIT_USAGE;
+		default: return rt_cli_getopt_error("rigfit decay", c, argv);
 		}
 		if (r < 0)
 			return FIT_EXIT_USAGE;
@@ -252,7 +255,7 @@ int fit_cli_decay(int argc, char **argv)
 {
 	struct decay_cli D = { .o = FIT_DECAY_DEFAULTS, .kt = NAN, .j2 = NAN };
 	fit_map_init(&D.c.map);
-	const char *path;
+	const char *path = NULL;
 	int rc = parse(argc, argv, &D, &path);
 	if (rc)
 		return rc < 0 ? 0 : rc;
@@ -285,7 +288,7 @@ int fit_cli_decay(int argc, char **argv)
 	struct fit_decay d;
 	char err[FIT_ERR_MAX];
 	if ((rc = fit_decay(&in, &D.o, &d, err)) < 0) {
-		fprintf(stderr, "rigfit: %s\n", err);
+		rt_cli_print("rigfit", err);
 		fit_csv_free(&t);
 		return rc == -1 ? FIT_EXIT_USAGE : FIT_EXIT_FAIL;
 	}
@@ -318,7 +321,7 @@ int fit_cli_decay(int argc, char **argv)
 	int prc = 0;
 	if (D.c.png) {
 		if (plot(D.c.png, &R, in.t_s, in.x, err) < 0) {
-			fprintf(stderr, "rigfit: %s\n", err);
+			rt_cli_print("rigfit", err);
 			prc = FIT_EXIT_FAIL;
 		} else if (!D.c.json) {
 			printf("\nplot: %s\n", D.c.png);

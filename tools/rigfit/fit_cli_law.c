@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rigfit/fit_cli.h"
 #include "tools/rigfit/fit_report.h"
 #include "tools/rigfit/fit_segment.h"
@@ -85,7 +86,9 @@ static int parse(int argc, char **argv, struct law_opts *L, const char **path)
 		{ NULL, 0, NULL, 0 },
 	};
 	int c, r = 0;
-	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
+	optind = 1;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":c:h", opts, NULL)) != -1) {
 		int h = fit_common_opt(&L->c, c, optarg);
 		if (h < 0)
 			return FIT_EXIT_USAGE;
@@ -103,7 +106,7 @@ static int parse(int argc, char **argv, struct law_opts *L, const char **path)
 		case O_STOL: r = fit_cli_number("--speed-tol", optarg, 1e-6, 1, &L->seg.speed_tol); break;
 		case O_WTOL: r = fit_cli_number("--wob-tol", optarg, 1e-6, 1, &L->seg.wob_tol); break;
 		case O_MINPL: r = fit_cli_number("--min-plateau", optarg, 0, 1e5, &L->seg.min_s); break;
-		default: usage(stderr); return FIT_EXIT_USAGE;
+		default: return rt_cli_getopt_error("rigfit", c, argv);
 		}
 		if (r < 0)
 			return FIT_EXIT_USAGE;
@@ -138,7 +141,7 @@ static int plateaus(const struct law_opts *L, const char *path, struct fit_plate
 	const struct fit_col *cols = L->recording ? rcols : tcols;
 	size_t nc = L->recording ? sizeof rcols / sizeof rcols[0] : sizeof tcols / sizeof tcols[0];
 	struct fit_csv t;
-	int rc = fit_cli_read(&L->c, L->recording ? "--recording" : "(plateau fit)", path, cols, nc,
+	int rc = fit_cli_read(&L->c, L->recording ? "--recording" : "plateau table", path, cols, nc,
 			      &t);
 	if (rc)
 		return rc;
@@ -163,7 +166,7 @@ static int plateaus(const struct law_opts *L, const char *path, struct fit_plate
 		snprintf(err, sizeof err, "out of memory");
 	}
 	if (rc)
-		fprintf(stderr, "rigfit: %s\n", err);
+		rt_cli_print("rigfit", err);
 	fit_csv_free(&t);
 	return rc;
 }
@@ -187,7 +190,7 @@ int fit_cli_law(int argc, char **argv)
 			      .screen = { .wob_min_n = FIT_WOB_MIN_N, .rpm_min = FIT_RPM_MIN },
 			      .seg = FIT_SEG_DEFAULTS };
 	fit_map_init(&L.c.map);
-	const char *path;
+	const char *path = NULL;
 	int rc = parse(argc, argv, &L, &path);
 	if (rc)
 		return rc < 0 ? 0 : rc;
@@ -254,7 +257,7 @@ int fit_cli_law(int argc, char **argv)
 	int plot_rc = 0;
 	if (L.c.png) {
 		if (fit_report_law_plot(L.c.png, &R, err) < 0) {
-			fprintf(stderr, "rigfit: %s\n", err);
+			rt_cli_print("rigfit", err);
 			plot_rc = FIT_EXIT_FAIL;
 		} else if (!L.c.json) {
 			printf("\nresidual plot: %s\n", L.c.png);

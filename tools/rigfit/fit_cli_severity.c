@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rigfit/fit_cli.h"
 #include "tools/rigfit/fit_plot.h"
 #include "tools/rigfit/fit_severity.h"
@@ -196,7 +197,9 @@ int fit_cli_severity(int argc, char **argv)
 	fit_map_init(&C.map);
 	double window = NAN;
 	int c;
-	while ((c = getopt_long(argc, argv, "c:h", opts, NULL)) != -1) {
+	optind = 1;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":c:h", opts, NULL)) != -1) {
 		int h = fit_common_opt(&C, c, optarg);
 		if (h < 0)
 			return FIT_EXIT_USAGE;
@@ -206,11 +209,10 @@ int fit_cli_severity(int argc, char **argv)
 			usage(stdout);
 			return 0;
 		}
-		if (c != O_WINDOW || fit_cli_number("--window", optarg, 1e-3, 3600, &window) < 0) {
-			if (c != O_WINDOW)
-				usage(stderr);
+		if (c != O_WINDOW)
+			return rt_cli_getopt_error("rigfit severity", c, argv);
+		if (fit_cli_number("--window", optarg, 1e-3, 3600, &window) < 0)
 			return FIT_EXIT_USAGE;
-		}
 	}
 	if (optind != argc - 1) {
 		fputs("rigfit severity: expected one recording (see rigfit severity --help)\n", stderr);
@@ -253,7 +255,7 @@ int fit_cli_severity(int argc, char **argv)
 		fputs("rigfit: out of memory\n", stderr);
 		rc = FIT_EXIT_FAIL;
 	} else if ((rc = fit_severity(&in, window, &s, series, err)) < 0) {
-		fprintf(stderr, "rigfit: %s\n", err);
+		rt_cli_print("rigfit", err);
 		rc = rc == -1 ? FIT_EXIT_USAGE : FIT_EXIT_FAIL;
 	} else {
 		if (C.json)
@@ -263,7 +265,7 @@ int fit_cli_severity(int argc, char **argv)
 		int prc = 0;
 		if (C.png) {
 			if (plot(C.png, path, &in, series, &s, err) < 0) {
-				fprintf(stderr, "rigfit: %s\n", err);
+				rt_cli_print("rigfit", err);
 				prc = FIT_EXIT_FAIL;
 			} else if (!C.json) {
 				printf("\nplot: %s\n", C.png);

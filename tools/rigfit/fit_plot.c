@@ -13,6 +13,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <libgen.h>
+#include <sys/stat.h>
+#include "rtloop/rt_cli.h"
 #include "tools/rigfit/fit_plot.h"
 
 
@@ -27,10 +30,53 @@ void fit_plot_quote(FILE *f, const char *s)
 	fputc('\'', f);
 }
 
+/* The image's path judged before gnuplot runs (so its own chatter about a
+ * file it cannot open never reaches the user): 0, or -1 with err set. */
+static int png_path_ok(const char *png, char err[FIT_ERR_MAX])
+{
+	char q[RT_CLI_QUOTE_SIZE], qd[RT_CLI_QUOTE_SIZE];
+	struct stat st;
+	if (!*png) {
+		snprintf(err, FIT_ERR_MAX, "plot: --png: an empty file name (name the PNG to write)");
+		return -1;
+	}
+	if (stat(png, &st) == 0 && S_ISDIR(st.st_mode)) {
+		snprintf(err, FIT_ERR_MAX, "plot: --png \"%s\": a directory, not a file",
+			 rt_cli_quote(q, png));
+		return -1;
+	}
+	char *copy = strdup(png);
+	if (!copy) {
+		snprintf(err, FIT_ERR_MAX, "plot: out of memory");
+		return -1;
+	}
+	const char *dir = dirname(copy);
+	int rc = 0;
+	const char *why = NULL;
+	if (stat(dir, &st) < 0)
+		why = errno == ENOENT ? "it does not exist: create it first" : strerror(errno);
+	else if (!S_ISDIR(st.st_mode))
+		why = "not a directory";
+	else if (access(dir, W_OK | X_OK) < 0)
+		why = strerror(errno);
+	if (why) {
+		snprintf(err, FIT_ERR_MAX,
+			 "plot: --png \"%s\": cannot write in the directory \"%s\" (%s): no plot "
+			 "written",
+			 rt_cli_quote(q, png), rt_cli_quote(qd, dir), why);
+		rc = -1;
+	}
+	free(copy);
+	return rc;
+}
+
 int fit_plot_begin(struct fit_plot *p, const char *png, int w, int h, char err[FIT_ERR_MAX])
 {
 	p->buf = NULL;
 	p->len = 0;
+	p->f = NULL;
+	if (png_path_ok(png, err) < 0)
+		return -1;
 	p->f = open_memstream(&p->buf, &p->len);
 	if (!p->f) {
 		snprintf(err, FIT_ERR_MAX, "plot: open_memstream: %s", strerror(errno));

@@ -24,7 +24,7 @@ $(LIBFIT): $(patsubst %.c,$(OBJ)/%.o,$(FIT_SRC))
 	$(say) AR $@
 	$(Q)$(AR) rcs $@ $^
 
-$(RIGFIT): $(OBJ)/tools/rigfit/rigfit_main.o $(FIT_LIBS)
+$(RIGFIT): $(OBJ)/tools/rigfit/rigfit_main.o $(FIT_LIBS) $(LIBRTRUN)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(LDFLAGS) $^ -o $@ $(FIT_LDLIBS)
