@@ -41,6 +41,21 @@ static int check(struct rtl_config *c, char err[CFG_ERR_MAX])
 			 pow2(c->off.rtl.bus.cmd_capacity) ? c->off.rtl.bus.ctl_capacity : c->off.rtl.bus.cmd_capacity);
 		return -1;
 	}
+	/* the cmd and ctl rings hold at least bus.ring_s of records at the
+	 * control period (a recorder's worst stall): capacities doubled to it */
+	struct rtl_bus_params *bus = &c->off.rtl.bus;
+	const double slots = bus->ring_s > 0 ? ceil(bus->ring_s / c->off.ctl.control.period_s - 1e-6) : 0;
+	if (slots > (1 << 20)) {
+		snprintf(err, CFG_ERR_MAX,
+			 "%s: bus.ring_s: %g s at control.period_s = %g s is %.0f records, more than "
+			 "a ring's %d slots: shorten bus.ring_s",
+			 f, bus->ring_s, c->off.ctl.control.period_s, slots, 1 << 20);
+		return -1;
+	}
+	while (bus->cmd_capacity < slots)
+		bus->cmd_capacity *= 2;
+	while (bus->ctl_capacity < slots)
+		bus->ctl_capacity *= 2;
 	if (c->off.rtl.rt.socket_path[0] != '/') {
 		snprintf(err, CFG_ERR_MAX, "%s: rtloop.socket_path: \"%s\" is not an absolute path",
 			 f, c->off.rtl.rt.socket_path);

@@ -136,6 +136,10 @@ static int open_bus(struct daemon *d)
 		fprintf(stderr, "rtloop: %s\n", bus_errmsg());
 		return -1;
 	}
+	const double period_s = c->off.ctl.control.period_s;
+	fprintf(stderr, "rtloop: rings: cmd %d records, ctl %d records (%.2f s, %.2f s at the control period)\n",
+		c->off.rtl.bus.cmd_capacity, c->off.rtl.bus.ctl_capacity,
+		c->off.rtl.bus.cmd_capacity * period_s, c->off.rtl.bus.ctl_capacity * period_s);
 	d->ctl_r = bus_reader_open(c->off.rtl.bus.instance, CH_CTL, CH_TYPE_CTL, sizeof(struct ch_ctl_rec),
 				   BUS_FROM_HEAD);
 	if (!d->ctl_r) {

@@ -73,10 +73,14 @@ static const struct cfg_key bus_keys[] = {
 		 "process's own" },
 	{ .section = "bus", .key = "cmd_capacity", .type = CFG_INT, .offset = B(cmd_capacity),
 	  .min = 2, .max = 1 << 20, .def = "1024", .unit = "records",
-	  .doc = "slots of the cmd ring (power of two)" },
+	  .doc = "least slots of the cmd ring (power of two; more when bus.ring_s needs more)" },
 	{ .section = "bus", .key = "ctl_capacity", .type = CFG_INT, .offset = B(ctl_capacity),
 	  .min = 2, .max = 1 << 20, .def = "4096", .unit = "records",
-	  .doc = "slots of the ctl ring (power of two; 4 s at 1 kHz for recorders)" },
+	  .doc = "least slots of the ctl ring (power of two; more when bus.ring_s needs more)" },
+	{ .section = "bus", .key = "ring_s", .type = CFG_DOUBLE, .offset = B(ring_s), .min = 0,
+	  .max = 3600, .def = "4", .unit = "s",
+	  .doc = "the cmd and ctl rings hold at least this long of records at control.period_s "
+		 "(a recorder stalled this long loses nothing); 0: the capacities alone" },
 };
 
 struct cfg_schema rtl_rtloop_schema(struct rtloop_params *p)

@@ -44,8 +44,9 @@ struct rtloop_params {
 struct rtl_bus_params {
 	char instance[RTL_NAME_MAX];
 	char group[RTL_NAME_MAX]; /* group of the cmd and ctl segments; "" = ours */
-	int cmd_capacity;         /* slots, power of two */
-	int ctl_capacity;
+	int cmd_capacity;         /* slots, power of two (rtl_config_load raises them */
+	int ctl_capacity;         /* to hold ring_s at the control period) */
+	double ring_s;            /* s of records the cmd and ctl rings hold at least */
 };
 
 /* Both sections, for programs that only need to accept them. */

@@ -81,6 +81,9 @@ static void test_config_errors_exit_2_with_file_and_line(void **state)
 		{ "[rtloop]\nsocket_path = relative.sock\n", ":2: rtloop.socket_path: \"relative.sock\" is "
 							     "not an absolute path" },
 		{ "[rtloop]\nloadcell_stale_s = 0.0001\n", ":2: rtloop.loadcell_stale_s: a window of" },
+		{ "[bus]\nring_s = 20\n[control]\nperiod_s = 0.00001\n",
+		  ": bus.ring_s: 20 s at control.period_s = 1e-05 s is 2000000 records, more than a "
+		  "ring's 1048576 slots: shorten bus.ring_s" },
 	};
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		snprintf(msg, sizeof msg, "/tmp/rtd-cfg.%d.ini%s", (int)getpid(), cases[i].msg);
@@ -143,6 +146,40 @@ static int count(const char *hay, const char *needle)
 	for (const char *p = hay; (p = strstr(p, needle)); p++)
 		n++;
 	return n;
+}
+
+/* The cmd and ctl rings hold bus.ring_s (4 s) at the control period: at
+ * 1 kHz 4096 slots each (cmd raised from its least 1024), at 10 kHz 65536;
+ * with ring_s = 0 the capacities alone. */
+static void test_rings_hold_ring_s_at_the_control_period(void **state)
+{
+	(void)state;
+	const struct {
+		const char *sets[2];
+		size_t nsets;
+		unsigned cmd, ctl;
+		const char *log;
+	} cases[] = {
+		{ { NULL }, 0, 4096, 4096, "rtloop: rings: cmd 4096 records, ctl 4096 records (4.10 s, 4.10 s" },
+		{ { "control.period_s=0.0001" }, 1, 65536, 65536,
+		  "rtloop: rings: cmd 65536 records, ctl 65536 records (6.55 s, 6.55 s" },
+		{ { "bus.ring_s=0" }, 1, 1024, 4096,
+		  "rtloop: rings: cmd 1024 records, ctl 4096 records (1.02 s, 4.10 s" },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		char tag[16];
+		snprintf(tag, sizeof tag, "ring%zu", i); /* an instance each */
+		rtd_start(&H, tag, 0.001, 0.002, cases[i].sets, cases[i].nsets);
+		rtd_run(&H, 0.2);
+		const char *err = rtd_stderr(&H);
+		if (!strstr(err, cases[i].log))
+			print_error("no \"%s\" in rtloop's log:\n%s\n", cases[i].log, err);
+		assert_non_null(strstr(err, cases[i].log));
+		assert_int_equal(bus_reader_capacity(H.cmd_r), cases[i].cmd);
+		assert_int_equal(bus_reader_capacity(H.ctl_r), cases[i].ctl);
+		assert_int_equal(rtd_stop(&H, 15), 0);
+		rtd_end(&H);
+	}
 }
 
 static void test_unprivileged_runs_degraded_or_refuses(void **state)
@@ -220,6 +257,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_config_errors_exit_2_with_file_and_line),
 		cmocka_unit_test(test_missing_channels_time_out),
+		cmocka_unit_test_teardown(test_rings_hold_ring_s_at_the_control_period, teardown),
 		cmocka_unit_test_teardown(test_unprivileged_runs_degraded_or_refuses, teardown),
 		cmocka_unit_test(test_latency_test_prints_its_summary),
 	};
