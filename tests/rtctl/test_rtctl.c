@@ -138,6 +138,7 @@ static void test_help_and_usage(void **state)
 	expect(2, "expected idle, open-loop", "%s", "mode flying");
 	expect(2, "--duration", "%s", "record x.csv --duration -1");
 	expect(2, "unknown channel", "%s", "record x.csv --channels xbee,bogus");
+	expect(2, "--priority: \"100\" is not a SCHED_FIFO priority", "%s", "record x.csv --priority 100");
 	/* a configuration error is a usage error, named as file:line */
 	char bad[256];
 	snprintf(bad, sizeof bad, "%s/bad.ini", rig_dir);

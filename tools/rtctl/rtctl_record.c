@@ -1,8 +1,20 @@
 /*
  * rtctl_record.c - `rtctl record FILE.csv [--duration S] [--channels
- * LIST]`: the recorder (rtctl_rec.h) polled every few milliseconds until
- * the duration or an interrupt; Ctrl-C ends the file cleanly (exit 0).
+ * LIST] [--priority P]`: the recorder (rtctl_rec.h) polled every few
+ * milliseconds until the duration or an interrupt; Ctrl-C ends the file
+ * cleanly (exit 0).
+ *
+ * --priority P runs the recording SCHED_FIFO at P: a recorder competing
+ * with other work at normal priority on a busy machine can be held off the
+ * CPU for longer than a ring holds (at a 10 kHz control period it needs a
+ * fifth of a core, and a loaded 2-core host gave it a twentieth: rings
+ * lapped by seconds). Below the rig's real-time threads (rtloop.priority
+ * 80, rigsim 75, stepperd 70 by default) it takes only what they leave.
  */
+#include <errno.h>
+#include <sched.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "tools/rtctl/rtctl_help.h"
@@ -15,6 +27,7 @@ int rtctl_record(const struct rtctl *x, int argc, char **argv)
 	const char *path = NULL;
 	double duration_s = 0;
 	unsigned mask = RTCTL_REC_ALL;
+	int priority = 0;
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
 			if (rtctl_parse_seconds(argv[++i], &duration_s) < 0)
@@ -23,6 +36,14 @@ int rtctl_record(const struct rtctl *x, int argc, char **argv)
 		} else if (strcmp(argv[i], "--channels") == 0 && i + 1 < argc) {
 			if (rtctl_rec_parse_channels(argv[++i], &mask) < 0)
 				return RTCTL_USAGE;
+		} else if (strcmp(argv[i], "--priority") == 0 && i + 1 < argc) {
+			char *end;
+			errno = 0;
+			long p = strtol(argv[++i], &end, 10);
+			if (errno || end == argv[i] || *end || p < 1 || p > 99)
+				return rtctl_usage_error("record", "--priority: \"%s\" is not a "
+							 "SCHED_FIFO priority in 1..99", argv[i]);
+			priority = (int)p;
 		} else if (argv[i][0] == '-' || path) {
 			return rtctl_usage_error("record", "unexpected argument \"%s\"", argv[i]);
 		} else {
@@ -31,6 +52,17 @@ int rtctl_record(const struct rtctl *x, int argc, char **argv)
 	}
 	if (!path)
 		return rtctl_usage_error("record", "expected the output file FILE.csv");
+	if (priority) {
+		struct sched_param sp = { .sched_priority = priority };
+		if (sched_setscheduler(0, SCHED_FIFO, &sp) < 0) {
+			fprintf(stderr,
+				"rtctl record: --priority %d: SCHED_FIFO refused: %s (it needs root, "
+				"CAP_SYS_NICE or an RLIMIT_RTPRIO of at least %d: `ulimit -r`, "
+				"LimitRTPRIO= in a unit; or record without --priority)\n",
+				priority, strerror(errno), priority);
+			return RTCTL_FAIL;
+		}
+	}
 	rtctl_catch_signals();
 	struct rtctl_rec *r = rtctl_rec_open(x, path, mask);
 	if (!r)
