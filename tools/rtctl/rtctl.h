@@ -74,7 +74,7 @@ bool rtctl_wants_help(int argc, char **argv);
  * one is a usage error. RTCTL_OK, or RTCTL_USAGE after the message. */
 int rtctl_opt_value(const char *verb, int argc, char **argv, int *i, const char **slot);
 
-/* Parses a duration in seconds (> 0, finite). 0, or -1. */
+/* Parses a duration in seconds (> 0, at most 1e9). 0, or -1. */
 int rtctl_parse_seconds(const char *s, double *out);
 
 /* SIGINT / SIGTERM set a flag instead of killing rtctl (verbs that must

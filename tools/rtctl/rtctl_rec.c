@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl_chan.h"
 #include "tools/rtctl/rtctl_rec.h"
 
@@ -59,10 +60,11 @@ int rtctl_rec_parse_channels(const char *list, unsigned *mask)
 	for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
 		int c = rtctl_chan_by_name(t);
 		if (c < 0) {
+			char q[RT_CLI_QUOTE_SIZE];
 			fprintf(stderr,
 				"rtctl: unknown channel \"%s\" (channels: xbee, servo, loadcell, "
 				"stepper, cmd, ctl, truth)\n",
-				t);
+				rt_cli_quote(q, t));
 			return -1;
 		}
 		*mask |= 1u << c;
@@ -137,7 +139,10 @@ struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsign
 		return NULL;
 	}
 	r->x = x;
-	snprintf(r->path, sizeof r->path, "%s", path);
+	char q[RT_CLI_QUOTE_SIZE];
+	/* for messages only: quoted (an escape sequence in a file name never
+	 * reaches the terminal; an oversized one is cut) */
+	snprintf(r->path, sizeof r->path, "%s", rt_cli_quote(q, path));
 	r->ncols = 4;
 	char absent[128] = "";
 	for (int i = 0; i < RC_COUNT; i++) {
@@ -165,7 +170,8 @@ struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsign
 	}
 	r->f = fopen(path, "w");
 	if (!r->f) {
-		fprintf(stderr, "rtctl record: %s: %s\n", path, strerror(errno));
+		fprintf(stderr, "rtctl record: %s: cannot create: %s%s\n", r->path, strerror(errno),
+			*path ? "" : " (an empty file name)");
 		goto fail;
 	}
 	r->t0_ns = bus_now_ns();

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl_help.h"
 #include "tools/rtctl/rtctl_rec.h"
 
@@ -24,34 +25,53 @@
 
 int rtctl_record(const struct rtctl *x, int argc, char **argv)
 {
-	const char *path = NULL;
+	const char *path = NULL, *dur = NULL, *chans = NULL, *prio = NULL;
 	double duration_s = 0;
 	unsigned mask = RTCTL_REC_ALL;
 	int priority = 0;
+	char q[RT_CLI_QUOTE_SIZE];
 	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
-			if (rtctl_parse_seconds(argv[++i], &duration_s) < 0)
-				return rtctl_usage_error("record", "--duration: \"%s\" is not a number "
-							 "of seconds > 0", argv[i]);
-		} else if (strcmp(argv[i], "--channels") == 0 && i + 1 < argc) {
-			if (rtctl_rec_parse_channels(argv[++i], &mask) < 0)
+		const char **slot = strcmp(argv[i], "--duration") == 0	 ? &dur
+				    : strcmp(argv[i], "--channels") == 0 ? &chans
+				    : strcmp(argv[i], "--priority") == 0 ? &prio
+									 : NULL;
+		if (slot) {
+			if (rtctl_opt_value("record", argc, argv, &i, slot) != RTCTL_OK)
 				return RTCTL_USAGE;
-		} else if (strcmp(argv[i], "--priority") == 0 && i + 1 < argc) {
-			char *end;
-			errno = 0;
-			long p = strtol(argv[++i], &end, 10);
-			if (errno || end == argv[i] || *end || p < 1 || p > 99)
-				return rtctl_usage_error("record", "--priority: \"%s\" is not a "
-							 "SCHED_FIFO priority in 1..99", argv[i]);
-			priority = (int)p;
 		} else if (argv[i][0] == '-' || path) {
-			return rtctl_usage_error("record", "unexpected argument \"%s\"", argv[i]);
+			return rtctl_usage_error("record", "unexpected argument \"%s\"",
+						 rt_cli_quote(q, argv[i]));
 		} else {
 			path = argv[i];
 		}
 	}
+	if (dur && rtctl_parse_seconds(dur, &duration_s) < 0)
+		return rtctl_usage_error("record", "--duration: \"%s\" is not a number of seconds "
+					 "in (0, 1e9]", rt_cli_quote(q, dur));
+	if (chans) {
+		/* names and commas only: what is echoed back stays short and plain */
+		if (strlen(chans) > 200 || strspn(chans, "abcdefghijklmnopqrstuvwxyz,") != strlen(chans))
+			return rtctl_usage_error("record", "--channels: \"%s\": expected channel names "
+						 "separated by commas (xbee, servo, loadcell, stepper, "
+						 "cmd, ctl, truth)", rt_cli_quote(q, chans));
+		if (rtctl_rec_parse_channels(chans, &mask) < 0)
+			return RTCTL_USAGE;
+	}
+	if (prio) {
+		char *end;
+		errno = 0;
+		long p = strtol(prio, &end, 10);
+		if (errno || end == prio || *end || p < 1 || p > 99)
+			return rtctl_usage_error("record", "--priority: \"%s\" is not a SCHED_FIFO "
+						 "priority in 1..99", rt_cli_quote(q, prio));
+		priority = (int)p;
+	}
 	if (!path)
 		return rtctl_usage_error("record", "expected the output file FILE.csv");
+	if (!*path)
+		return rtctl_usage_error("record", "an empty file name (name the CSV file to write)");
+	if (rt_cli_output("rtctl record", "FILE.csv", path) < 0)
+		return RTCTL_FAIL;
 	if (priority) {
 		struct sched_param sp = { .sched_priority = priority };
 		if (sched_setscheduler(0, SCHED_FIFO, &sp) < 0) {

@@ -70,7 +70,8 @@ int rtctl_parse_seconds(const char *s, double *out)
 	char *end;
 	errno = 0;
 	double v = strtod(s, &end);
-	if (errno || end == s || *end || !isfinite(v) || v <= 0)
+	/* at most 1e9 s (31 years): an end time in ns stays far inside int64 */
+	if (errno || end == s || *end || !isfinite(v) || v <= 0 || v > 1e9)
 		return -1;
 	*out = v;
 	return 0;
