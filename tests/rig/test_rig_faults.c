@@ -540,8 +540,10 @@ static void check_recording(void)
 	fclose(f);
 	for (int c = 0; c < NCH; c++)
 		print_message("recording: %s %" PRIu64 " rows\n", chans[c], rows[c]);
-	assert_int_equal(holes, 0);
-	assert_int_equal(stray, 0);
+	if (holes || stray)
+		fail_with_logs("the recording has %d holes in a sequence and %d gap notes where "
+			       "no writer was down",
+			       holes, stray);
 	/* every time a writer was down, each of its channels says so */
 	for (int j = 0; j < ndowns; j++)
 		for (int c = 0; c < NCH; c++)
