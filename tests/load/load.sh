@@ -75,7 +75,7 @@ fi
 inst=load$$
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-rm -f "$out"/*.log "$out"/recording.csv "$out"/notes.txt "$out"/rss.csv "$out"/report.txt \
+rm -f "$out"/*.log "$out"/recording.csv "$out"/notes.txt "$out"/rss.csv "$out"/report.txt "$out"/host.txt \
 	"$out"/status.json "$out"/latency.txt "$out"/run.txt "$out"/load.ini "$out"/load.scn
 
 say() { printf 'load: %s\n' "$*"; }
@@ -87,13 +87,17 @@ say() { printf 'load: %s\n' "$*"; }
 # 13 ms; the subject here is throughput, memory and the recorder. The
 # penetration is a tenth of the file's so that 10 minutes of drilling at
 # 100 RPM (5 mm of depth instead of 50) stay within the carriage's travel
-# to its feed-end switch (20 mm).
+# to its feed-end switch (20 mm). The 1 kHz device rings hold 4 s (4096
+# slots) as rtloop's cmd and ctl rings do (bus.ring_s): their 1024 (1 s)
+# were lapped when this VM's I/O and real-time load held the recorder off
+# for 1.3 s at a time.
 sets=(
 	"control.period_s=$period"
 	"telemetry.hold=true" "telemetry.delay=direct"
 	"rtloop.xbee_stale_s=0.1" "rtloop.servo_stale_s=0.1"
 	"rtloop.loadcell_stale_s=0.1" "rtloop.stepper_stale_s=0.1" "loadcelld.stale_s=0.05"
 	"axial.penetration_m_rev_n=1e-7"
+	"servod.capacity=4096" "loadcelld.capacity=4096" "stepperd.capacity=4096"
 )
 for s in ${LOAD_SETS:-}; do sets+=("$s"); done
 
@@ -245,6 +249,13 @@ sample_rss() {
 				v["VmHWM:"], v["RssAnon:"], v["RssFile:"], v["RssShmem:"], w[12] + w[13]
 		}
 	}' >>"$out/rss.csv"
+	# the host: load average, and the SCHED_FIFO threads of other programs
+	# (other rigs under test compete with this one's real-time threads)
+	local mine=" ${all_p[*]} "
+	printf '%d.%03d %s' $((t / 1000)) $((t % 1000)) "$(cut -d' ' -f1-3 /proc/loadavg)" >>"$out/host.txt"
+	ps -eLo pid=,ppid=,cls=,rtprio=,comm= 2>/dev/null | awk -v mine="$mine" '$3 == "FF" && $2 != 2 &&
+		$1 != 2 && index(mine, " " $1 " ") == 0 {n++; c[$5 "/" $4]++} END {printf " fifo_others %d", n
+		for (k in c) printf " %s*%d", k, c[k]; printf "\n"}' >>"$out/host.txt"
 }
 
 say "starting the emulated rig at control.period_s = $period s (instance $inst, output in $out)"
@@ -289,7 +300,7 @@ say "$(grep -o 'rings: .*' "$out/rtloop.log")"
 say "recording every channel for $secs s (SCHED_FIFO $rec_prio) while playing $out/load.scn; RSS every $sample_s s"
 prio=()
 ((rec_prio > 0)) && prio=(--priority "$rec_prio")
-setpriv --pdeathsig KILL "${rtctl[@]}" record "$out/recording.csv" --duration "$((secs + 60))" "${prio[@]}" \
+setpriv --pdeathsig KILL "${rtctl[@]}" record "$out/recording.csv" --duration "$((2 * secs + 120))" "${prio[@]}" \
 	>"$out/record.log" 2>&1 &
 aux_pids+=($!)
 aux_names+=(rtctl-record)
@@ -422,6 +433,18 @@ for name, s in procs.items():
     elif slack >= 0 and grow > slack:
         bad.append(f"{name}: VmRSS grew {grow} KiB after the warm-up ({v[wi]} -> {v[-1]} KiB; "
                    f"bound {slack} KiB)")
+# the host
+loads, others, names = [], 0, set()
+for l in open(f"{out}/host.txt"):
+    w = l.split()
+    loads.append(float(w[1]))
+    i = w.index("fifo_others")
+    others = max(others, int(w[i + 1]))
+    names.update(x.split("*")[0] for x in w[i + 2:])
+if loads:
+    print(f"host: load average (1 min) {loads[0]:.1f} at the start, {loads[-1]:.1f} at the end, "
+          f"{max(loads):.1f} at most (2 vCPUs); SCHED_FIFO threads of other programs: "
+          f"{others} at most" + (f" ({', '.join(sorted(names))})" if names else ""))
 for b in bad:
     print(f"load: FAILED: {b}")
 if bad:
