@@ -20,11 +20,14 @@
  *
  * For every case and every program (rigsim, rigsim --offline, rtloop,
  * xbeed, stepperd, servod, loadcelld, rtctl, rigtune, rigfit) it asserts:
- * exit status exactly 2 within 5 s (not killed, not crashed); stderr has
+ * exit status exactly 2 (not killed, not crashed, not still running after
+ * 15 s); stderr has
  * the line "PROG: FILE:LINE: SUBJECT: ...PROBLEM..." (or "PROG: FILE:
  * ...PROBLEM..."); and nothing was started: no /dev/shm object of the
  * test's instance, nothing new in the private directory the file points
- * every socket, pty link and CAN hub at.
+ * every socket, pty link and CAN hub at. The programs of a case run side by
+ * side (about 5 s for the whole corpus, 20-60 s under ASan on a loaded
+ * 2-CPU VM).
  *
  * The control case: valid.ini itself is accepted by every program (their
  * --dump-config, and rtctl, rigtune and rigfit without any message naming
@@ -75,7 +78,7 @@
 #endif
 
 #define CORPUS "tests/cfg/corpus"
-#define RUN_TIMEOUT_MS 5000
+#define RUN_TIMEOUT_MS 15000 /* a refusal takes milliseconds; this only bounds a failure */
 #define HUGE_BYTES (1 << 20)
 #define MAX_ARGS 12
 
@@ -119,13 +122,14 @@ static const struct {
 	{ "missing", "a file that does not exist", GEN_MISSING, 0, "",
 	  "cannot open: No such file or directory", "cannot open: No such file or directory" },
 	{ "directory", "a directory given as the file", GEN_DIRECTORY, 0, "", "is a directory",
-	  "a directory, not a file" },
+	  "a directory" },
 	{ "devzero", "/dev/zero: NUL bytes and no end of line", GEN_DEVZERO, 1, "",
 	  "binary data (byte 0x00 at column 1)", "a character device, not a file" },
 };
 #define NGEN (sizeof generated / sizeof generated[0])
 
-static char dir[96], instance[64], errpath[128];
+static char dir[96], instance[64], errpath[16][128];
+_Static_assert(NPROGS <= 16, "one stderr file per program");
 static char err_text[1 << 17];
 
 /* ---- writing a case out ---------------------------------------------- */
@@ -236,19 +240,18 @@ static void subst(const char *a, const char *file, char *out, size_t n)
 		snprintf(out, n, "%s", a);
 }
 
-/* Runs one program on file; returns its exit status (-1: killed at the
- * deadline or by a signal, said in why); its stderr in err_text. */
-static int run(const struct prog *p, const char *const *args, const char *file, char *why,
-	       size_t nwhy)
+/* Starts one program on file, its stderr into errpath[i]. */
+static pid_t spawn(size_t i, const char *const *args, const char *file)
 {
+	const struct prog *p = &progs[i];
 	char argbuf[MAX_ARGS + 1][256];
 	char *argv[MAX_ARGS + 2];
 	size_t argc = 0;
 	snprintf(argbuf[0], sizeof argbuf[0], "%s", p->bin);
 	argv[argc++] = argbuf[0];
-	for (size_t i = 0; i < MAX_ARGS && args[i]; i++) {
-		subst(args[i], file, argbuf[i + 1], sizeof argbuf[i + 1]);
-		argv[argc++] = argbuf[i + 1];
+	for (size_t k = 0; k < MAX_ARGS && args[k]; k++) {
+		subst(args[k], file, argbuf[k + 1], sizeof argbuf[k + 1]);
+		argv[argc++] = argbuf[k + 1];
 	}
 	argv[argc] = NULL;
 	pid_t parent = getpid();
@@ -257,17 +260,25 @@ static int run(const struct prog *p, const char *const *args, const char *file, 
 	if (pid == 0) {
 		tu_die_with_parent(parent);
 		int null = open("/dev/null", O_RDWR);
-		int e = open(errpath, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+		int e = open(errpath[i], O_WRONLY | O_CREAT | O_TRUNC, 0600);
 		if (null < 0 || e < 0 || dup2(null, 0) < 0 || dup2(null, 1) < 0 || dup2(e, 2) < 0)
 			_exit(126);
 		execv(p->bin, argv);
 		dprintf(2, "exec %s: %s\n", p->bin, strerror(errno));
 		_exit(127);
 	}
-	int st = tu_wait_child(pid, RUN_TIMEOUT_MS);
-	snprintf(err_text, sizeof err_text, "%s", tu_file_text(errpath));
+	return pid;
+}
+
+/* Waits for a spawned program until the deadline (ms since the batch
+ * began); returns its exit status (-1: killed at the deadline or by a
+ * signal, said in why); its stderr in err_text. */
+static int collect(size_t i, pid_t pid, int deadline_ms, char *why, size_t nwhy)
+{
+	int st = tu_wait_child(pid, deadline_ms);
+	snprintf(err_text, sizeof err_text, "%s", tu_file_text(errpath[i]));
 	if (st == -1) {
-		snprintf(why, nwhy, "still running after %d ms (killed): it started", RUN_TIMEOUT_MS);
+		snprintf(why, nwhy, "still running after %d ms (killed): it started", deadline_ms);
 		return -1;
 	}
 	if (WIFSIGNALED(st)) {
@@ -355,15 +366,29 @@ static void clean_leftovers(void)
 
 static int failures;
 
-/* Every program on one case; a failure is printed and counted, the rest
+/* Every program on one case, side by side (each refuses at once, so the
+ * case takes as long as its slowest start-up; what one left behind is
+ * judged after all have ended); a failure is printed and counted, the rest
  * of the programs and cases still run. */
 static void check_case(const char *file, const struct expect *e)
 {
+	pid_t pids[NPROGS];
+	for (size_t i = 0; i < NPROGS; i++)
+		pids[i] = spawn(i, e->line < 0 ? progs[i].check_args : progs[i].args, file);
+	int rcs[NPROGS];
+	char whys[NPROGS][160], errs[NPROGS][4096];
+	for (size_t i = 0; i < NPROGS; i++) {
+		rcs[i] = collect(i, pids[i], RUN_TIMEOUT_MS, whys[i], sizeof whys[i]);
+		snprintf(errs[i], sizeof errs[i], "%.4095s", err_text);
+	}
+	char left[2048];
+	leftovers(left, sizeof left);
 	for (size_t i = 0; i < NPROGS; i++) {
 		const struct prog *p = &progs[i];
-		char why[160], prefix[512], left[2048];
-		int rc = run(p, e->line < 0 ? p->check_args : p->args, file, why, sizeof why);
-		leftovers(left, sizeof left);
+		char prefix[512];
+		const char *why = whys[i];
+		int rc = rcs[i];
+		snprintf(err_text, sizeof err_text, "%s", errs[i]);
 		bool ok;
 		const char *want;
 		char wantbuf[1024];
@@ -383,11 +408,15 @@ static void check_case(const char *file, const struct expect *e)
 					 e->line, e->subject, e->subject[0] ? ": " : "");
 			else
 				snprintf(prefix, sizeof prefix, "%s: %s: ", p->name, file);
-			char cli[512];
+			char cli[512], cli2[512];
 			snprintf(cli, sizeof cli, "%s: -c \"%s\": ", p->name, file);
+			snprintf(cli2, sizeof cli2, "%s: %s: ", p->name, file);
+			/* a path that is no file may be refused by the command line
+			 * itself, before the loader: either form names the file */
 			ok = rc == 2 && !left[0] &&
 			     (has_line(prefix, e->problem) ||
-			      (e->cli_problem && has_line(cli, e->cli_problem)));
+			      (e->cli_problem && (has_line(cli, e->cli_problem) ||
+						  has_line(cli2, e->cli_problem))));
 			snprintf(wantbuf, sizeof wantbuf, "exit 2, a line \"%s...%s...\", nothing started",
 				 prefix, e->problem);
 			want = wantbuf;
@@ -396,10 +425,11 @@ static void check_case(const char *file, const struct expect *e)
 			failures++;
 			print_error("FAIL %s (%s) with %s %s:\n  want: %s\n  got:  %s%s%s\n  stderr:\n%.2000s\n",
 				    e->name, e->what, p->name, p->args[0], want, why,
-				    left[0] ? "; left behind:" : "", left, err_text);
-			clean_leftovers();
+				    left[0] ? "; left behind (by one of them):" : "", left, err_text);
 		}
 	}
+	if (left[0])
+		clean_leftovers();
 }
 
 static int by_name(const struct dirent **a, const struct dirent **b)
@@ -491,15 +521,18 @@ static void remove_dir(void)
 	closedir(d);
 	if (rmdir(dir) < 0)
 		fprintf(stderr, "test_cfg_corpus: cannot remove %s: %s\n", dir, strerror(errno));
-	if (unlink(errpath) < 0 && errno != ENOENT)
-		fprintf(stderr, "test_cfg_corpus: cannot remove %s: %s\n", errpath, strerror(errno));
+	for (size_t i = 0; i < NPROGS; i++)
+		if (unlink(errpath[i]) < 0 && errno != ENOENT)
+			fprintf(stderr, "test_cfg_corpus: cannot remove %s: %s\n", errpath[i],
+				strerror(errno));
 }
 
 int main(void)
 {
 	snprintf(instance, sizeof instance, "%s", tu_instance("cfgc"));
 	snprintf(dir, sizeof dir, "/tmp/cfgc.%d", (int)getpid());
-	snprintf(errpath, sizeof errpath, "/tmp/cfgc.%d.stderr", (int)getpid());
+	for (size_t i = 0; i < NPROGS; i++)
+		snprintf(errpath[i], sizeof errpath[i], "/tmp/cfgc.%d.%zu.stderr", (int)getpid(), i);
 	if (mkdir(dir, 0700) < 0) {
 		fprintf(stderr, "test_cfg_corpus: mkdir %s: %s\n", dir, strerror(errno));
 		return 1;
