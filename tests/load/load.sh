@@ -8,7 +8,7 @@
 # rtloop sizes its cmd and ctl rings from the period (bus.ring_s: 4 s, 65536
 # slots at 10 kHz); the recorder runs at SCHED_FIFO 10 (rtctl record
 # --priority), below the rig's real-time threads; each daemon runs in a
-# session of its own and the I/O drivers at SCHED_FIFO 5 (see start()).
+# session of its own and the I/O drivers at SCHED_FIFO 20 (see start()).
 #
 # At the end it reports the loop's cycles and overruns (rtctl status --json,
 # rtctl latency: the overrun fraction and the wake-up histogram), the
@@ -30,10 +30,9 @@
 # and the real-time threads lock it), and the rings they map fill their
 # pages during the first pass round them (the 10 kHz ctl ring of 64 Ki
 # slots: 6.6 s); the warm-up (LOAD_WARMUP_S, default 60 s, a third of
-# shorter runs) covers that and the recorder's queues reaching their steady
-# size (a queue doubles while the file's writing lags the rings, and keeps
-# its size: a stall after the warm-up that doubles it counts as growth,
-# honestly). After it a process that does not leak keeps its RSS within a few
+# shorter runs) covers that (the recorder's queues are allocated and touched
+# at its start, for a full ring each: a stall never grows them). After it a
+# process that does not leak keeps its RSS within a few
 # pages (stdio buffers, malloc's trimming). 1 MiB over the remaining 9 minutes
 # is 2 KiB/s: a leak of one 16-byte allocation per control cycle (160 KiB/s)
 # or one per recorded row (~24 000 rows/s) is 100x above it, one per
@@ -45,7 +44,7 @@
 # 5), LOAD_WARMUP_S, LOAD_RSS_SLACK_KIB (1024; off: reported, not judged,
 # as under the sanitizers' shadow memory and quarantine), LOAD_KEEP_RECORDING (0: the
 # recording, about 10 MB/s, is deleted after its notes are extracted; 1
-# keeps it), LOAD_RECORD_PRIORITY (10), LOAD_DRIVER_PRIORITY (5; 0: the
+# keeps it), LOAD_RECORD_PRIORITY (10), LOAD_DRIVER_PRIORITY (20; 0: the
 # drivers at normal priority, as deployed), LOAD_SETS (more section.key=value
 # settings for every process).
 set -euo pipefail
@@ -59,7 +58,7 @@ sample_s=${LOAD_SAMPLE_S:-5}
 slack_kib=${LOAD_RSS_SLACK_KIB:-1024}
 keep=${LOAD_KEEP_RECORDING:-0}
 rec_prio=${LOAD_RECORD_PRIORITY:-10}
-drv_prio=${LOAD_DRIVER_PRIORITY:-5}
+drv_prio=${LOAD_DRIVER_PRIORITY:-20}
 if [[ -n ${LOAD_WARMUP_S:-} ]]; then
 	warm_s=$LOAD_WARMUP_S
 elif ((secs >= 180)); then
@@ -192,8 +191,9 @@ trap 'die "interrupted"' INT TERM
 # parent: setpriv --pdeathsig), so a killed run leaves no 10 kHz rig behind.
 #
 # The I/O drivers (xbeed, servod, loadcelld: SCHED_OTHER as deployed) run at
-# SCHED_FIFO LOAD_DRIVER_PRIORITY (default 5, below every real-time thread
-# of the rig; 0: as deployed). At 10 kHz the rig's real-time threads take
+# SCHED_FIFO LOAD_DRIVER_PRIORITY (default 20: below every real-time thread
+# of the rig, above the recorder, whose catching up after a stall runs in
+# bursts that held servod at 5 off beyond its window; 0: as deployed). At 10 kHz the rig's real-time threads take
 # about 1.2 of this VM's 2 cores (rtloop and stepperd 35-40% each: a wake-up
 # costs tens of microseconds in this nested VM) and the other engineers'
 # builds the rest; at normal priority servod was held off for 0.3-8 s, its

@@ -1,8 +1,9 @@
 /*
  * rtctl_rec.c - the recorder (format and invariants in rtctl_rec.h).
  *
- * Each channel has a queue of records drained from its ring (grown by
- * doubling, so a slow disk never costs records); notes wait in a small
+ * Each channel has a queue of records drained from its ring (sized at
+ * open for a full ring and the hold time, grown by doubling beyond, so a
+ * slow disk never costs records); notes wait in a small
  * time-sorted list. Emission takes the earliest of the queue heads and the
  * notes up to "now - hold".
  */
@@ -167,6 +168,19 @@ struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsign
 		c->col = r->ncols;
 		r->ncols += c->info->nfields;
 		c->prev_epoch = bus_reader_epoch(c->r);
+		/* the queue holds what one poll can drain (the ring) and the
+		 * records of the hold time after it, allocated and touched now:
+		 * recording neither allocates nor grows (push() still doubles
+		 * it for a ring that holds less than half the hold time) */
+		size_t cap = (size_t)bus_reader_capacity(c->r) * 3 / 2;
+		c->q = malloc(cap * c->info->size);
+		if (!c->q) {
+			fprintf(stderr, "rtctl record: channel %s: out of memory for a queue of %zu "
+					"records\n", c->info->name, cap);
+			goto fail;
+		}
+		memset(c->q, 0, cap * c->info->size);
+		c->cap = cap;
 	}
 	r->f = fopen(path, "w");
 	if (!r->f) {
@@ -198,9 +212,11 @@ struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsign
 	r->werr = ferror(r->f) != 0;
 	return r;
 fail:
-	for (int i = 0; i < RC_COUNT; i++)
+	for (int i = 0; i < RC_COUNT; i++) {
 		if (r->ch[i].r)
 			bus_reader_close(r->ch[i].r);
+		free(r->ch[i].q);
+	}
 	free(r);
 	return NULL;
 }
