@@ -203,7 +203,13 @@ static int apply(struct rt_opts *o, const struct opt *op, const char *val)
 	} else if (!strcmp(n, "rpm-range")) {
 		return parse_range(n, val, true, &o->rpm_range);
 	} else if (!strcmp(n, "w-range")) {
-		return parse_range(n, val, false, &o->w_range);
+		if (parse_range(n, val, false, &o->w_range) < 0)
+			return -1;
+		if (!(o->w_range.lo > 0)) {
+			char q[RT_CLI_QUOTE_SIZE];
+			rt_err("--w-range: frequencies must be positive, got \"%s\"", rt_cli_quote(q, val));
+			return -1;
+		}
 	} else if (!strcmp(n, "grid")) {
 		return parse_int(n, val, 3, 1001, &o->grid);
 	} else if (!strcmp(n, "rows")) {
@@ -372,5 +378,16 @@ int main(int argc, char **argv)
 	}
 	if (o.config && rt_cli_input("rigtune", "-c", o.config) < 0)
 		return RT_USAGE;
+	if ((v->opts & O_OUT) && o.out) {
+		/* the files' directory judged before the analysis runs */
+		char csv[1024];
+		if (snprintf(csv, sizeof csv, "%s.csv", o.out) >= (int)sizeof csv) {
+			char q[RT_CLI_QUOTE_SIZE];
+			rt_err("-o \"%s\": a prefix this long makes no file name", rt_cli_quote(q, o.out));
+			return RT_FAIL;
+		}
+		if (rt_cli_output("rigtune", "-o", csv) < 0)
+			return RT_FAIL;
+	}
 	return rt_finish(v->run(&o));
 }
