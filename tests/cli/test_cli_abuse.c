@@ -25,6 +25,10 @@
  * (1 MiB goes into files instead: a 1 MiB line, 1 MiB of random bytes).
  * argv cannot hold NUL bytes; the files do.
  *
+ * Under SAN=1 LeakSanitizer runs on every 8th invocation (its exit scan
+ * costs more than the rest of a start-up); ASAN_OPTIONS in the
+ * environment overrides that.
+ *
  * Programs run with argv[0] set to their name, in a private directory of
  * their own (outputs with default names land there), stdin /dev/null.
  * Failures are collected per test (each says the line of its case, the
@@ -149,6 +153,10 @@ static void run(int prog, unsigned flags, const char *const *args, struct result
 		    (setgroups(0, NULL) < 0 || setgid(65534) < 0 || setuid(65534) < 0))
 			_exit(126);
 		tu_die_with_parent(parent); /* after setuid, which clears it */
+		/* SAN=1: LeakSanitizer's scan at exit triples a start-up; every
+		 * 8th invocation keeps it (unless ASAN_OPTIONS says otherwise) */
+		if (!getenv("ASAN_OPTIONS") && invocations % 8 != 0)
+			setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
 		execv(bin[prog], argv);
 		_exit(127);
 	}
