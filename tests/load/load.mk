@@ -1,7 +1,8 @@
 # tests/load/load.mk - `make load`: the whole emulated rig with rtloop at a
 # 10 kHz control period and a recorder attached (tests/load/load.sh; its
 # header says what it reports and when it fails). LOAD_SECONDS (default
-# 600) sets the length; output in $(BUILD)/load.
+# 600) sets the length; output in $(BUILD)/load. test_load, a 30 s run of
+# the same script (about 45 s in all), is one of the tests.
 
 LOAD_SECONDS ?= 600
 .PHONY: load
@@ -9,3 +10,7 @@ load: deps
 	@$(MAKE) --no-print-directory all
 	@LOAD_SECONDS=$(LOAD_SECONDS) bash tests/load/load.sh $(BIN) $(BUILD)/load
 
+$(eval $(call test_prog,test_load,tests/load/test_load.c,,))
+TESTS += test_load
+$(TESTBIN)/test_load: | $(BINS)
+$(OBJ)/tests/load/test_load.o: CPPFLAGS += -DLOAD_BIN='"$(BIN)"'

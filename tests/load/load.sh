@@ -67,8 +67,8 @@ else
 	warm_s=$((secs / 3))
 fi
 ((phase_s > secs)) && phase_s=$secs
-if ((rec_prio > 0 || drv_prio > 0)) && ! chrt -f 10 true 2>/dev/null; then
-	printf 'load: NOTE: no SCHED_FIFO here (needs root or an RLIMIT_RTPRIO of 10): the recorder and the drivers run at normal priority\n'
+if ((rec_prio > 0 || drv_prio > 0)) && ! chrt -f 20 true 2>/dev/null; then
+	printf 'load: NOTE: no SCHED_FIFO here (needs root or an RLIMIT_RTPRIO of 20): the recorder and the drivers run at normal priority\n'
 	rec_prio=0 drv_prio=0
 fi
 inst=load$$
@@ -83,7 +83,9 @@ say() { printf 'load: %s\n' "$*"; }
 # The staleness windows are widened to 0.1 s as in `make demo` and the
 # full-rig tests: on this 2-core VM shared by other work even SCHED_FIFO
 # threads have woken 10 ms late, which would trip the rig on the files'
-# 13 ms; the subject here is throughput, memory and the recorder. The
+# 13 ms; the subject here is throughput, memory and the recorder (and
+# xbeed's "no data" after 0.1 s, not 0.05 s: a 10-minute run tripped in
+# feedback mode when the host held the XBee line 50 ms). The
 # penetration is a tenth of the file's so that 10 minutes of drilling at
 # 100 RPM (5 mm of depth instead of 50) stay within the carriage's travel
 # to its feed-end switch (20 mm). The 1 kHz device rings hold 4 s (4096
@@ -95,6 +97,7 @@ sets=(
 	"telemetry.hold=true" "telemetry.delay=direct"
 	"rtloop.xbee_stale_s=0.1" "rtloop.servo_stale_s=0.1"
 	"rtloop.loadcell_stale_s=0.1" "rtloop.stepper_stale_s=0.1" "loadcelld.stale_s=0.05"
+	"xbeed.no_data_s=0.1"
 	"axial.penetration_m_rev_n=1e-7"
 	"servod.capacity=4096" "loadcelld.capacity=4096" "stepperd.capacity=4096"
 )
