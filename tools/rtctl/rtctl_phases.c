@@ -27,17 +27,18 @@ int rtctl_phases_open(struct rtctl_phases *p, const struct rtctl *x, int64_t t0_
 		return -1;
 	}
 	ctl_sss_init(&p->w, cap, p->mem, x->cfg.ctl.safety.sss_window_s);
-	rtctl_phases_begin(p, "start");
+	rtctl_phases_begin(p, "start", 0);
 	return 0;
 }
 
-void rtctl_phases_begin(struct rtctl_phases *p, const char *name)
+void rtctl_phases_begin(struct rtctl_phases *p, const char *name, double at_s)
 {
 	double t_s = (double)(bus_now_ns() - p->t0_ns) * 1e-9;
 	struct offline_result *r = &p->res;
 	rtctl_phases_poll(p); /* the records so far belong to the phase before */
-	if (r->nphases && r->phases[r->nphases - 1].omega2.n == 0)
-		r->nphases--; /* an empty phase (e.g. "start" before a phase at 0), as offline */
+	if (r->nphases && (r->phases[r->nphases - 1].omega2.n == 0 || p->at_s == at_s))
+		r->nphases--; /* empty, or of no scenario time: "start" before a phase at 0 */
+	p->at_s = at_s;
 	if (r->nphases > 0)
 		r->phases[r->nphases - 1].t_end_s = t_s;
 	if (r->nphases == OFFLINE_MAX_PHASES)

@@ -29,6 +29,7 @@ struct rtctl_phases {
 	void *mem;
 	double period_s;
 	int64_t t0_ns;
+	double at_s;             /* the current phase's scenario time */
 	uint32_t last_trips;
 	bool have_trips;
 	uint64_t lost;
@@ -40,8 +41,11 @@ struct rtctl_phases {
  * after printing why. */
 int rtctl_phases_open(struct rtctl_phases *p, const struct rtctl *x, int64_t t0_ns);
 
-/* A new phase from now. */
-void rtctl_phases_begin(struct rtctl_phases *p, const char *name);
+/* A new phase from now; at_s is its time in the scenario. The phase before
+ * is dropped when it holds no record or began at the same scenario time
+ * (the "start" before a phase at 0: the records rtloop published while
+ * rtctl got to the first event belong to no phase of the scenario). */
+void rtctl_phases_begin(struct rtctl_phases *p, const char *name, double at_s);
 
 /* Takes every ctl record published since the last call. */
 void rtctl_phases_poll(struct rtctl_phases *p);

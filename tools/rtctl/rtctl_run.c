@@ -106,7 +106,7 @@ int rtctl_run(const struct rtctl *x, int argc, char **argv)
 			if (e->kind == SCN_PHASE) {
 				printf("[%8.3f] phase %s\n", since_s(t0), e->text);
 				if (summary)
-					rtctl_phases_begin(&ph, e->text);
+					rtctl_phases_begin(&ph, e->text, (double)e->t_ns * 1e-9);
 				continue;
 			}
 			if (e->kind == SCN_END) {
