@@ -277,6 +277,25 @@ static void note_down(int proc, int64_t from_ns, int64_t to_ns)
 	downs[ndowns++] = (struct down){ proc, from_ns, to_ns };
 }
 
+/* Process i, broken by sig, back: restarted after a SIGKILL (reaped: it
+ * died of it), continued after a SIGSTOP; every other process still the
+ * one started. The time it came back. */
+static int64_t bring_back(int i, int sig)
+{
+	for (int j = 0; j <= RTL; j++)
+		if (j != i && !rig_alive(&procs[j]))
+			fail_with_logs("%s died while %s was down", names[j], names[i]);
+	const int64_t t_back = bus_now_ns();
+	if (sig == SIGKILL) {
+		assert_int_equal(rig_wait(&procs[i], 2000), 128 + SIGKILL);
+		restarts[i]++;
+		start(i);
+	} else if (kill(procs[i].pid, SIGCONT) < 0) {
+		fail_msg("kill -CONT %s: %s", names[i], strerror(errno));
+	}
+	return t_back;
+}
+
 /* SIGKILL (or SIGSTOP) a driver in the feedback run; the trip, the
  * recovery, the resumed run. */
 static void break_driver(int i, int sig)
@@ -320,22 +339,7 @@ static void break_driver(int i, int sig)
 	if (fabs(rest.omega1_rad_s) >= 0.5)
 		fail_with_logs("the top drive still turns at %.2f rad/s with %s down",
 			       rest.omega1_rad_s, names[i]);
-	/* nothing else restarted: every other process still the one started */
-	for (int j = 0; j < RTL + 1; j++)
-		if (j != i && !rig_alive(&procs[j]))
-			fail_with_logs("%s died while %s was down", names[j], names[i]);
-	int64_t t_back;
-	if (sig == SIGKILL) {
-		int st = rig_wait(&procs[i], 2000);
-		assert_int_equal(st, 128 + SIGKILL);
-		restarts[i]++;
-		t_back = bus_now_ns();
-		start(i);
-	} else {
-		t_back = bus_now_ns();
-		if (kill(procs[i].pid, SIGCONT) < 0)
-			fail_msg("kill -CONT %s: %s", names[i], strerror(errno));
-	}
+	const int64_t t_back = bring_back(i, sig);
 	/* its channel again: a record of the new epoch (or, after SIGCONT, a
 	 * heartbeat within the window) */
 	for (int ms = 0; ms < 15000; ms += 10) {
@@ -424,22 +428,9 @@ static void break_rtloop(int sig)
 	assert_int_equal(bus_reader_latest(vr, &v), 1);
 	assert_true(s.feed_m_s == 0);
 	assert_true(v.flags & CH_SERVO_CMD_STALE);
-	for (int j = 0; j < RTL; j++)
-		if (!rig_alive(&procs[j]))
-			fail_with_logs("%s died while rtloop was down", names[j]);
-	int64_t t_back;
-	if (sig == SIGKILL) {
-		int st = rig_wait(&procs[RTL], 2000);
-		assert_int_equal(st, 128 + SIGKILL);
-		restarts[RTL]++;
-		t_back = bus_now_ns();
-		start(RTL);
-		wait_socket();
-	} else {
-		t_back = bus_now_ns();
-		if (kill(procs[RTL].pid, SIGCONT) < 0)
-			fail_msg("kill -CONT rtloop: %s", strerror(errno));
-		wait_socket();
+	const int64_t t_back = bring_back(RTL, sig);
+	wait_socket();
+	if (sig == SIGSTOP) {
 		/* it must not drive on from where it stood: its own stall trips it */
 		tu_sleep_ms(100);
 		struct ch_ctl_rec c = latest_ctl();
