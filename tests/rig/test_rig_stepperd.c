@@ -12,6 +12,7 @@
  *   - a stale cmd: the feed stops on stepperd's own authority.
  * The rock face is put out of reach so the carriage moves freely.
  */
+#include <errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -73,6 +74,12 @@ static void rig_up(struct rig *r, const char *const *sim_sets)
 	r->cw = rig_cmd_writer();
 	rig_start(&r->p[0], "rigsim", RIGSIM_BIN, sargs);
 	r->tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), BUS_FROM_HEAD, 5000);
+	/* a fresh rig each case (the new rigsim's carriage at 0): the last
+	 * case's stepper channel goes, or stepperd would continue its position
+	 * (stepperd.restore_position), as after a crash on the same rig */
+	int un = bus_unlink(rig_inst, CH_STEPPER);
+	if (un < 0 && un != -ENOENT)
+		fail_msg("unlink the stepper channel: %s", strerror(-un));
 	rig_start(&r->p[1], "stepperd", STEPPERD_BIN, xargs);
 	r->sr = rig_attach(CH_STEPPER, CH_TYPE_STEPPER, sizeof(struct ch_stepper_rec), BUS_FROM_HEAD,
 			   5000);
