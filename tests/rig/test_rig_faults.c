@@ -167,25 +167,31 @@ static void wait_socket(void)
 	fail_with_logs("rtloop's control socket never answered");
 }
 
+/* A mode request; a channel a moment stale (a driver just back, a host
+ * stall) refuses it: retried, as an operator would, for up to 2 s. */
+static void mode(const char *m)
+{
+	char line[64], reply[2048] = "";
+	snprintf(line, sizeof line, "mode %s", m);
+	for (int i = 0; i < 100; i++) {
+		if (rig_request(rig_paths.socket, line, reply, sizeof reply) < 0)
+			fail_with_logs("%s: rtloop's socket did not answer", line);
+		if (strncmp(reply, "ok", 2) == 0 || !strstr(reply, "channel-not-fresh"))
+			break;
+		if (i == 0)
+			print_message("%s refused for now (%s): retrying\n", line, reply);
+		tu_sleep_ms(20);
+	}
+	if (strncmp(reply, "ok", 2) != 0)
+		fail_with_logs("%s: %s", line, reply);
+}
+
 /* WOB control to WOB_N, then the feedback: the run the faults interrupt. */
 static void feedback_run(void)
 {
 	/* (a restarted rtloop starts from the file's set points) */
 	request("set top_rpm=100 wob_n=30", "ok");
-	/* a channel a moment stale (a driver just back, a host stall) refuses
-	 * the mode: retried, as an operator would, for up to 2 s */
-	char reply[2048] = "";
-	for (int i = 0; i < 100; i++) {
-		if (rig_request(rig_paths.socket, "mode wob", reply, sizeof reply) < 0)
-			fail_with_logs("mode wob: rtloop's socket did not answer");
-		if (strncmp(reply, "ok", 2) == 0 || !strstr(reply, "channel-not-fresh"))
-			break;
-		if (i == 0)
-			print_message("mode wob refused for now (%s): retrying\n", reply);
-		tu_sleep_ms(20);
-	}
-	if (strncmp(reply, "ok", 2) != 0)
-		fail_with_logs("mode wob: %s", reply);
+	mode("wob");
 	int settled = 0;
 	for (int ms = 0; ms < 20000 && settled < 500; ms += 10) {
 		tu_sleep_ms(10);
@@ -203,7 +209,7 @@ static void feedback_run(void)
 			       WOB_N, c.wob_n, t.wob_n, c.mode, c.feed_m_s, c.pos_m * 1e3,
 			       t.carriage_m * 1e3);
 	}
-	request("mode feedback", "ok");
+	mode("feedback");
 	tu_sleep_ms(1000);
 	struct ch_ctl_rec c = latest_ctl();
 	if (c.mode != CTL_MODE_FEEDBACK || c.safety != CTL_SAFETY_OK)
@@ -620,8 +626,12 @@ int main(void)
 
 	static const char *const sim[] = { "--set", "telemetry.hold=true", "--set",
 					   "telemetry.delay=direct", NULL };
-	static const char *const xb[] = { NULL };
-	static const char *const sd[] = { "--set", "stepperd.gpio=virtual", NULL };
+	/* xbeed's no-data limit, the drivers' cmd staleness and rtloop's stall
+	 * trip widened with the windows, to 0.1 s */
+	static const char *const xb[] = { "--set", "xbeed.no_data_s=0.1", NULL };
+	static const char *const sd[] = { "--set", "stepperd.gpio=virtual", "--set",
+					  "stepperd.cmd_stale_s=0.1", NULL };
+	static const char *const sv[] = { "--set", "servod.cmd_stale_s=0.1", NULL };
 	static const char *const lc[] = { "--set", "loadcelld.stale_s=0.05", NULL };
 	/* the field telemetry (T = 0.25 s hold, t_d = 0.5172 s) and rigtune's
 	 * design for it (`rigtune -c config/sim.ini --set telemetry.hold=true
@@ -634,6 +644,9 @@ int main(void)
 					  "--set", "rtloop.servo_stale_s=0.1",
 					  "--set", "rtloop.loadcell_stale_s=0.1",
 					  "--set", "rtloop.stepper_stale_s=0.1",
+					  "--set", "stepperd.cmd_stale_s=0.1",
+					  "--set", "servod.cmd_stale_s=0.1",
+					  "--set", "safety.stall_trip_s=0.1",
 					  NULL };
 	bins[SIM] = RIGSIM_BIN;
 	bins[XB] = XBEED_BIN;
@@ -645,7 +658,7 @@ int main(void)
 	args[SIM] = sim;
 	args[XB] = xb;
 	args[SD] = sd;
-	args[SV] = xb;
+	args[SV] = sv;
 	args[LC] = lc;
 	args[RTL] = rt;
 	const struct CMUnitTest tests[] = {

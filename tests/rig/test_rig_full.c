@@ -53,7 +53,9 @@ static void test_wob_control_on_the_emulated_rig(void **state)
 	 * tests/rtloopd's and the drivers' own tests) */
 	const char *rt[] = { "--set", sock_set, "--set", "rtloop.xbee_stale_s=0.1", "--set",
 			     "rtloop.servo_stale_s=0.1", "--set", "rtloop.loadcell_stale_s=0.1",
-			     "--set", "rtloop.stepper_stale_s=0.1", NULL };
+			     "--set", "rtloop.stepper_stale_s=0.1",
+			     /* nor its stalls (tests/rig/test_rig_faults' subject) */
+			     "--set", "safety.stall_trip_s=0", NULL };
 	rig_start(&procs[SIM], "rigsim", RIGSIM_BIN, sim);
 	struct bus_reader *tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec),
 					   BUS_FROM_HEAD, 5000);

@@ -98,7 +98,8 @@ static int rig_up(void **state)
 	 * subject (see tests/rig/test_rig_full.c) */
 	const char *rt[] = { "--set", sock_set, "--set", "rtloop.xbee_stale_s=0.1", "--set",
 			     "rtloop.servo_stale_s=0.1", "--set", "rtloop.loadcell_stale_s=0.1",
-			     "--set", "rtloop.stepper_stale_s=0.1", "--set", "control.sweep_omega_steps=2",
+			     "--set", "rtloop.stepper_stale_s=0.1", "--set", "safety.stall_trip_s=0",
+			     "--set", "control.sweep_omega_steps=2",
 			     "--set", "control.sweep_wob_steps=1", "--set",
 			     "control.sweep_settle_s=0.5", "--set", "control.sweep_record_s=1",
 			     "--set", "control.sweep_omega_last_rad_s=20", NULL };
