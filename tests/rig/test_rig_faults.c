@@ -197,7 +197,9 @@ static void feedback_run(void)
 		tu_sleep_ms(10);
 		struct ch_ctl_rec c = latest_ctl();
 		if (c.safety != CTL_SAFETY_OK)
-			fail_with_logs("rtloop tripped under WOB control (cause %u)", c.cause);
+			fail_with_logs("rtloop tripped under WOB control (cause %u; carriage %.6f mm, "
+				       "feed %.3g m/s, WOB %.3f N, mode %u)",
+				       c.cause, c.pos_m * 1e3, c.feed_m_s, c.wob_n, c.mode);
 		settled = fabs(c.wob_n - WOB_N) < 10 ? settled + 10 : 0;
 	}
 	if (settled < 500) {
