@@ -61,7 +61,8 @@ enum { SIM, XB, SD, SV, LC, RTL, REC, NPROC };
 static struct rig_proc procs[NPROC];
 static const char *const names[NPROC] = { "rigsim",    "xbeed",  "stepperd", "servod",
 					  "loadcelld", "rtloop", "rtctl-record" };
-static const char *bins[NPROC];
+static const char *const bins[NPROC] = { RIGSIM_BIN,    XBEED_BIN,  STEPPERD_BIN, SERVOD_BIN,
+					 LOADCELLD_BIN, RTLOOP_BIN, RTCTL_BIN };
 static const char *const *args[NPROC];
 static char rtctl_ini[256], rec_csv[256];
 static int restarts[NPROC];
@@ -554,7 +555,7 @@ static void check_recording(void)
 static void test_faults_in_a_feedback_run(void **state)
 {
 	(void)state;
-	rig_start(&procs[SIM], "rigsim", RIGSIM_BIN, args[SIM]);
+	rig_start(&procs[SIM], "rigsim", bins[SIM], args[SIM]);
 	truth = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), BUS_FROM_HEAD,
 			   5000);
 	for (int i = XB; i <= RTL; i++)
@@ -650,13 +651,6 @@ int main(void)
 					  "--set", "servod.cmd_stale_s=0.1",
 					  "--set", "safety.stall_trip_s=0.1",
 					  NULL };
-	bins[SIM] = RIGSIM_BIN;
-	bins[XB] = XBEED_BIN;
-	bins[SD] = STEPPERD_BIN;
-	bins[SV] = SERVOD_BIN;
-	bins[LC] = LOADCELLD_BIN;
-	bins[RTL] = RTLOOP_BIN;
-	bins[REC] = RTCTL_BIN;
 	args[SIM] = sim;
 	args[XB] = xb;
 	args[SD] = sd;
