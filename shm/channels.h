@@ -171,8 +171,9 @@ enum {
 };
 
 /* rigsim (emulated and offline rig): the model's true state, one record per
- * model step, and what the emulated devices did (so tests can compare what
- * the drivers report with what happened). */
+ * model period (after missed wake-ups, the state after the catch-up), and
+ * what the emulated devices did (so tests can compare what the drivers
+ * report with what happened). */
 struct ch_truth_rec {
 	struct bus_rec_head h;    /* t_ns: the step's wall time (CLOCK_MONOTONIC) */
 	double model_t_s;         /* the model's own time */
@@ -198,6 +199,7 @@ struct ch_truth_rec {
 	uint64_t xbee_flushes;    /* the line was full (no reader) and its unread bytes dropped */
 	uint64_t xbee_write_errors;
 	uint64_t overruns;        /* model thread wake-ups missed (the model caught up) */
+	uint64_t slipped_steps;   /* steps not caught up (stalls beyond EMU_CATCH_UP_S) */
 	/* the CAN bus: the drive (enum cia402_state, enum co_nmt_state) and the load cell */
 	uint32_t drive_state, drive_nmt;
 	uint64_t can_rx, can_tx, can_tx_failed;

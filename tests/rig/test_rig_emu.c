@@ -7,12 +7,16 @@
  * pty's frames decode to samples whose counters are continuous and whose
  * omega2 matches the truth at the sample within the quantisation; SIGTERM
  * ends it with status 0 and removes the link; a bad configuration and a
- * link path taken by a file are refused with their reasons.
+ * link path taken by a file are refused with their reasons; a stall of
+ * the whole process (SIGSTOP) is caught up in one period with each device
+ * saying its latest sample once, and a stall beyond EMU_CATCH_UP_S leaves
+ * the model behind by the rest, counted as slipped.
  */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
 #include <setjmp.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -28,6 +32,7 @@
 #include "drivers/xbee/xbee_rx.h"
 #include "shm/channels.h"
 #include "tests/rig/rig_harness.h"
+#include "tools/rigsim/emu.h"
 #include "tests/testutil.h"
 
 static char link_set[256], link_path[200];
@@ -95,8 +100,13 @@ static void test_emulated_rig_end_to_end(void **state)
 			    truth[i].overruns > truth[i - 1].overruns);
 	double model = truth[nt - 1].model_t_s - truth[0].model_t_s;
 	double wall = (double)(truth[nt - 1].h.t_ns - truth[0].h.t_ns) * 1e-9;
-	print_message("%zu truth records; model %.4f s over wall %.4f s; overruns %llu\n", nt, model,
-		      wall, (unsigned long long)truth[nt - 1].overruns);
+	double slipped = (double)(truth[nt - 1].slipped_steps - truth[0].slipped_steps) * 0.001;
+	print_message("%zu truth records; model %.4f s over wall %.4f s; overruns %llu, "
+		      "%.3f s not caught up\n",
+		      nt, model, wall, (unsigned long long)truth[nt - 1].overruns, slipped);
+	/* every missed step is either caught up or counted as slipped */
+	assert_true(fabs(model + slipped - wall) < 0.002 + 0.002 * wall);
+	/* and a stall of this host (up to EMU_CATCH_UP_S) is caught up */
 	assert_true(fabs(model - wall) < 0.01 + 0.002 * wall);
 	/* the top drive follows the command */
 	assert_true(fabs(truth[nt - 1].omega1_rad_s - 10.0) < 0.05);
@@ -150,6 +160,83 @@ static void test_emulated_rig_end_to_end(void **state)
 	bus_writer_close(cw);
 }
 
+/* Reads truth and servo records until the truth record at or after wall
+ * time until_ns; checks that the servo channel never carries two records
+ * of one period (no burst after a catch-up). */
+static struct ch_truth_rec read_until(struct bus_reader *tr, struct bus_reader *sv, int64_t until_ns,
+				      int64_t *last_servo_ns)
+{
+	struct ch_truth_rec t = { 0 };
+	for (;;) {
+		uint64_t lost;
+		struct ch_servo_rec s;
+		while (bus_reader_next(sv, &s, &lost) == 1) {
+			assert_int_equal(lost, 0);
+			if (s.h.t_ns <= *last_servo_ns)
+				fail_msg("two servo records at or before %lld ns", (long long)s.h.t_ns);
+			*last_servo_ns = s.h.t_ns;
+		}
+		int r;
+		while ((r = bus_reader_next(tr, &t, &lost)) == 1)
+			if (t.h.t_ns >= until_ns)
+				return t;
+		assert_int_equal(r, 0);
+		tu_sleep_ms(1);
+	}
+}
+
+static double behind_s(const struct ch_truth_rec *t, const struct ch_truth_rec *t0)
+{
+	return (double)(t->h.t_ns - t0->h.t_ns) * 1e-9 - (t->model_t_s - t0->model_t_s);
+}
+
+static void stall(pid_t pid, int ms)
+{
+	assert_int_equal(kill(pid, SIGSTOP), 0);
+	tu_sleep_ms(ms);
+	assert_int_equal(kill(pid, SIGCONT), 0);
+}
+
+static void test_stall_caught_up(void **state)
+{
+	(void)state;
+	struct rig_proc sim;
+	const char *args[] = { "--set", link_set, "--set", "emulator.servo=direct", "--set",
+			       "emulator.loadcell=direct", NULL };
+	rig_start(&sim, "rigsim-stall", RIGSIM_BIN, args);
+	struct bus_reader *tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec),
+					   BUS_FROM_HEAD, 5000);
+	struct bus_reader *sv = rig_attach(CH_SERVO, CH_TYPE_SERVO, sizeof(struct ch_servo_rec),
+					   BUS_FROM_HEAD, 5000);
+	if (!tu_file_has(sim.log, "rigsim", "emulated rig running", 5000))
+		rig_dump(&sim, 1);
+	int64_t last_servo_ns = 0;
+	struct ch_truth_rec t0 = read_until(tr, sv, bus_now_ns() + 200000000LL, &last_servo_ns);
+	/* 150 ms stopped: caught up in full */
+	stall(sim.pid, 150);
+	struct ch_truth_rec t1 = read_until(tr, sv, bus_now_ns() + 100000000LL, &last_servo_ns);
+	print_message("150 ms stall: %llu wake-ups missed, model %.4f s behind, %llu steps slipped\n",
+		      (unsigned long long)(t1.overruns - t0.overruns), behind_s(&t1, &t0),
+		      (unsigned long long)t1.slipped_steps);
+	assert_true(t1.overruns - t0.overruns >= 140);
+	assert_int_equal(t1.slipped_steps, 0);
+	assert_true(fabs(behind_s(&t1, &t0)) < 0.005);
+	/* 600 ms stopped: 250 ms caught up, the rest slipped and counted */
+	stall(sim.pid, 600);
+	struct ch_truth_rec t2 = read_until(tr, sv, bus_now_ns() + 100000000LL, &last_servo_ns);
+	double slipped = (double)t2.slipped_steps * 0.001;
+	print_message("600 ms stall: %llu wake-ups missed, model %.4f s behind, %.3f s slipped\n",
+		      (unsigned long long)(t2.overruns - t1.overruns), behind_s(&t2, &t0), slipped);
+	assert_true(slipped > 0.6 - EMU_CATCH_UP_S - 0.01);
+	assert_true(fabs(behind_s(&t2, &t0) - slipped) < 0.005);
+	assert_int_equal(rig_stop(&sim, 5000), 0);
+	char *log = rig_log(&sim);
+	assert_non_null(strstr(log, "not: model time"));
+	free(log);
+	bus_reader_close(tr);
+	bus_reader_close(sv);
+}
+
 static void test_refusals(void **state)
 {
 	(void)state;
@@ -183,6 +270,7 @@ int main(void)
 	snprintf(link_set, sizeof link_set, "emulator.xbee_link=%s", link_path);
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_teardown(test_emulated_rig_end_to_end, rig_teardown),
+		cmocka_unit_test_teardown(test_stall_caught_up, rig_teardown),
 		cmocka_unit_test_teardown(test_refusals, rig_teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

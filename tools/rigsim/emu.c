@@ -47,7 +47,10 @@ struct emu_rt {
 	int64_t period_ns;
 	int64_t last_wake_ns;
 	uint64_t last_overruns;
-	uint64_t catch_up_steps, flushes, write_errors;
+	uint64_t catch_up_max;       /* steps one period may take: EMU_CATCH_UP_S of model time */
+	uint64_t catch_up_steps;     /* steps taken beyond one per period */
+	uint64_t slipped_steps;      /* steps missed beyond catch_up_max: model time behind wall */
+	uint64_t flushes, write_errors;
 	int last_write_errno;
 };
 
@@ -120,6 +123,7 @@ static void publish_truth(struct emu_rt *e, int64_t now_ns)
 		.xbee_flushes = e->flushes,
 		.xbee_write_errors = e->write_errors,
 		.overruns = e->last_overruns,
+		.slipped_steps = e->slipped_steps,
 		.drive_state = e->can.drive_on ? (uint32_t)e->can.drive.state : 0,
 		.drive_nmt = e->can.drive_on ? (uint32_t)e->can.drive.nmt : 0,
 		.can_rx = e->can.n.rx,
@@ -137,20 +141,32 @@ static void cycle(void *arg, const struct rt_tick *tick)
 	int64_t now = tick->wake_ns;
 	uint64_t missed = tick->overruns - e->last_overruns;
 	e->last_overruns = tick->overruns;
-	uint64_t steps = 1 + (missed < EMU_CATCH_UP - 1 ? missed : EMU_CATCH_UP - 1);
-	e->catch_up_steps += steps - 1;
+	uint64_t extra = missed < e->catch_up_max - 1 ? missed : e->catch_up_max - 1;
+	e->catch_up_steps += extra;
+	e->slipped_steps += missed - extra;
 	emu_gpio_edges(&e->gpio);
 	emu_can_rx(&e->can, now);
 	e->in.carriage_steps = e->gpio.steps;
 	e->in.omega1_cmd_rad_s = e->drive_can ? emu_can_speed_cmd(&e->can)
 					      : emu_direct_cmd(&e->direct, now);
-	for (uint64_t i = 0; i < steps; i++) {
+	/* After missed wake-ups the model catches up in one burst, but each
+	 * device says its latest sample once: the samples of a stall were
+	 * never on the wire, and a burst of them at one time stamp would tell
+	 * the drivers of a rig that does not exist. */
+	bool loadcell = false, servo = false, gyro = false;
+	for (uint64_t i = 0; i <= extra; i++) {
 		plant_step(&e->plant, &e->in, &e->out);
-		emu_direct_publish(&e->direct, &e->out, now);
-		emu_can_tick(&e->can, now, &e->out);
-		if (e->out.gyro_fresh)
-			emu_xbee_sample(&e->xbee, e->out.gyro.omega2_rad_s, e->out.gyro.domega2_rad_s2);
+		loadcell |= e->out.loadcell_fresh;
+		servo |= e->out.servo_fresh;
+		gyro |= e->out.gyro_fresh;
 	}
+	e->out.loadcell_fresh = loadcell;
+	e->out.servo_fresh = servo;
+	e->out.gyro_fresh = gyro;
+	emu_direct_publish(&e->direct, &e->out, now);
+	emu_can_tick(&e->can, now, &e->out);
+	if (gyro)
+		emu_xbee_sample(&e->xbee, e->out.gyro.omega2_rad_s, e->out.gyro.domega2_rad_s2);
 	line(e, now);
 	emu_gpio_switches(&e->gpio, e->out.truth.carriage_m, now);
 	publish_truth(e, now);
@@ -200,6 +216,9 @@ static int setup(struct emu_main *m)
 		return 1;
 	}
 	e->period_ns = llround(c->plant.sim.step_s * 1e9);
+	e->catch_up_max = (uint64_t)ceil(EMU_CATCH_UP_S / c->plant.sim.step_s);
+	if (e->catch_up_max < 1)
+		e->catch_up_max = 1;
 	emu_xbee_init(&e->xbee, &c->emu);
 	struct bus_writer_opts o = { .capacity = (uint32_t)c->emu.truth_capacity, .gid = m->gid };
 	e->truth_w = bus_writer_open(inst, CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec), &o);
@@ -308,7 +327,7 @@ static void report(const struct emu_main *m)
 		"bursts (%llu bytes), %llu bad checksums, %llu truncated, %llu dropped, %llu not "
 		"queued, %llu line flushes, %llu write errors%s%s; lead screw: %lld steps net, "
 		"%llu edges, %llu while disabled, %llu edge records lost; %llu wake-ups missed "
-		"(caught up)\n",
+		"(%llu model steps caught up, %llu not: model time %.3f s behind wall time)\n",
 		plant_time_s(&e->plant), (unsigned long long)x->samples,
 		(unsigned long long)x->frames, (unsigned long long)x->garbage_bursts,
 		(unsigned long long)x->garbage_bytes, (unsigned long long)x->bad_checksums,
@@ -317,7 +336,9 @@ static void report(const struct emu_main *m)
 		(unsigned long long)e->write_errors, e->write_errors ? ", last: " : "",
 		e->write_errors ? strerror(e->last_write_errno) : "", (long long)e->gpio.steps,
 		(unsigned long long)e->gpio.edges, (unsigned long long)e->gpio.disabled_edges,
-		(unsigned long long)e->gpio.lost, (unsigned long long)e->last_overruns);
+		(unsigned long long)e->gpio.lost, (unsigned long long)e->last_overruns,
+		(unsigned long long)e->catch_up_steps, (unsigned long long)e->slipped_steps,
+		(double)e->slipped_steps * (double)e->period_ns * 1e-9);
 	if (e->can.port_open)
 		fprintf(stderr,
 			"rigsim: CAN: %llu frames received, %llu sent (%llu failed%s%s), %llu load-cell "

@@ -20,7 +20,8 @@
  *   2. the top drive's command (the CAN drive's speed demand, or cmd
  *      through the direct top drive)
  *   3. the plant steps (one step per period; after missed wake-ups, as many
- *      as were missed, up to EMU_CATCH_UP, so model time keeps to wall time)
+ *      as were missed, up to EMU_CATCH_UP_S of model time, so model time
+ *      keeps to wall time; the devices then say only their latest sample)
  *   4. the direct devices publish their fresh samples, the CAN drive its
  *      heartbeat and TPDO, the CAN load cell its frame, the CAN faults
  *      due happen; a fresh gyro sample becomes a frame queued on the
@@ -40,7 +41,11 @@
 
 #include "tools/rigsim/offline.h"
 
-#define EMU_CATCH_UP 10 /* model steps one period may take after missed wake-ups */
+/* Model time one period may catch up after missed wake-ups (s); a longer
+ * stall of the host leaves the model behind wall time by the rest, counted
+ * in the truth channel's slipped_steps. 0.25 s at the 1 ms step is 250
+ * plant steps, about 0.1 ms of compute. */
+#define EMU_CATCH_UP_S 0.25
 
 int emu_run(const struct offline_config *c);
 
