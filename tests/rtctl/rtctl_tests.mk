@@ -10,5 +10,6 @@ $(OBJ)/tests/rtctl/test_rtctl.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_
 	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DRTCTL_BIN='"$(RTCTL)"'
 
 # The recorder as a library, on writers the test plays (no rig).
-$(eval $(call test_prog,test_rtctl_rec,tests/rtctl/test_rtctl_rec.c tools/rtctl/rtctl_rec.c tools/rtctl/rtctl_chan.c,$(LIBRTLOOPD) $(LIBRTRUN),-lm))
+$(eval $(call test_prog,test_rtctl_rec,tests/rtctl/test_rtctl_rec.c tools/rtctl/rtctl_rec.c tools/rtctl/rtctl_spool.c tools/rtctl/rtctl_chan.c,$(LIBRTLOOPD) $(LIBRTRUN),-lm))
 TESTS += test_rtctl_rec
+TSAN_TESTS += test_rtctl_rec # the spool's writer thread

@@ -8,12 +8,22 @@
  *    every ring, so a ring refilled between polls beyond what the writing
  *    got through is never lapped; close writes the whole backlog;
  *  - a ring left unread past its capacity is lapped, and the loss is
- *    counted exactly and noted (the check can fail).
+ *    counted exactly and noted (the check can fail);
+ *  - a file whose write() blocks (a FIFO nobody reads for 1 s, while
+ *    another thread publishes 20 rings' worth a second) stops no poll and
+ *    loses nothing: the writing is on the spool's thread, the rows wait in
+ *    memory and all arrive, in order, when the reader comes back;
+ *  - a write error on that thread (/dev/full) fails a poll and the close.
  */
+#include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "shm/bus.h"
@@ -26,7 +36,7 @@
 
 static struct rtctl x;
 static struct bus_writer *servo_w, *cmd_w;
-static char csv[96];
+static char csv[96], fifo[96];
 
 static int setup(void **state)
 {
@@ -44,6 +54,7 @@ static int setup(void **state)
 	assert_non_null(servo_w);
 	assert_non_null(cmd_w);
 	snprintf(csv, sizeof csv, "/tmp/test_rtctl_rec.%d.csv", (int)getpid());
+	snprintf(fifo, sizeof fifo, "/tmp/test_rtctl_rec.%d.fifo", (int)getpid());
 	return 0;
 }
 
@@ -55,6 +66,7 @@ static int teardown(void **state)
 	bus_unlink(x.instance, CH_SERVO);
 	bus_unlink(x.instance, CH_CMD);
 	unlink(csv);
+	unlink(fifo);
 	return 0;
 }
 
@@ -72,7 +84,7 @@ static int64_t publish(int n, int64_t t_ns, uint64_t *index)
 }
 
 struct counts {
-	uint64_t servo, cmd, lost_servo, lost_cmd, waited;
+	uint64_t servo, cmd, lost_servo, lost_cmd, waited, disk_waited;
 	bool ordered, consecutive;
 	int lapped_notes;
 };
@@ -106,6 +118,9 @@ static struct counts read_back(void)
 				const char *w = strstr(e, "most records waiting to be written: ");
 				assert_non_null(w);
 				k.waited = strtoull(w + 36, NULL, 10);
+				const char *d = strstr(e, "most bytes waiting for the disk: ");
+				assert_non_null(d);
+				k.disk_waited = strtoull(d + 33, NULL, 10);
 			}
 			continue;
 		}
@@ -220,6 +235,115 @@ static void test_lapping_counted_exactly(void **state)
 	assert_int_equal(lost, 3 * CAP - CAP);
 }
 
+struct stall {
+	int fd;                 /* the FIFO's read end */
+	atomic_bool stop;       /* the publisher's */
+	uint64_t published;     /* per channel, when the publisher is joined */
+	const char *why;        /* the reader's failure, or NULL */
+};
+
+/* Publishes 20 records on each channel every millisecond (about 20 rings
+ * a second), as a rig does (stamped when published), until told to stop. */
+static void *publisher(void *arg)
+{
+	struct stall *st = arg;
+	uint64_t idx = 0;
+	while (!atomic_load(&st->stop)) {
+		publish(20, bus_now_ns(), &idx); /* stamped now: due after the hold */
+		usleep(1000);
+	}
+	st->published = idx;
+	return NULL;
+}
+
+/* The disk that stalls: reads nothing for 1 s, then everything to csv. */
+static void *slow_reader(void *arg)
+{
+	struct stall *st = arg;
+	usleep(1000000);
+	FILE *out = fopen(csv, "w");
+	if (!out) {
+		st->why = "cannot create the csv";
+		return NULL;
+	}
+	char buf[65536];
+	ssize_t n;
+	while ((n = read(st->fd, buf, sizeof buf)) != 0) {
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0 || fwrite(buf, 1, (size_t)n, out) != (size_t)n) {
+			fclose(out);
+			st->why = "read or write failed";
+			return NULL;
+		}
+	}
+	if (fclose(out) != 0)
+		st->why = "fclose failed";
+	return NULL;
+}
+
+static void test_blocked_disk_never_stops_draining(void **state)
+{
+	(void)state;
+	unsigned mask = (1u << RC_SERVO) | (1u << RC_CMD);
+	unlink(fifo); /* left by a run killed in this case */
+	assert_int_equal(mkfifo(fifo, 0600), 0);
+	struct stall st = { .fd = open(fifo, O_RDONLY | O_NONBLOCK) };
+	assert_true(st.fd >= 0);
+	struct rtctl_rec *r = rtctl_rec_open(&x, fifo, mask);
+	assert_non_null(r);
+	assert_int_equal(fcntl(st.fd, F_SETFL, 0), 0); /* the writer is there: block */
+	pthread_t pub, rd;
+	assert_int_equal(pthread_create(&rd, NULL, slow_reader, &st), 0);
+	assert_int_equal(pthread_create(&pub, NULL, publisher, &st), 0);
+	int64_t start = bus_now_ns(), longest = 0;
+	while (bus_now_ns() - start < 1500000000LL) {
+		usleep(2000);
+		int64_t t0 = bus_now_ns();
+		assert_int_equal(rtctl_rec_poll(r), 0);
+		if (bus_now_ns() - t0 > longest)
+			longest = bus_now_ns() - t0;
+	}
+	atomic_store(&st.stop, true);
+	assert_int_equal(pthread_join(pub, NULL), 0);
+	assert_int_equal(rtctl_rec_poll(r), 0); /* the publisher's last records */
+	assert_int_equal(rtctl_rec_close(r), 0);
+	assert_int_equal(pthread_join(rd, NULL), 0);
+	if (st.why)
+		fail_msg("the FIFO's reader: %s", st.why);
+	assert_int_equal(close(st.fd), 0);
+	struct counts k = read_back();
+	print_message("%" PRIu64 " records a channel published, the longest poll %.1f ms, at "
+		      "most %" PRIu64 " bytes waited for the disk\n",
+		      st.published, (double)longest * 1e-6, k.disk_waited);
+	assert_true(st.published > 4 * CAP); /* the 1 s stall was rings' worth */
+	assert_true(longest < 500000000); /* no poll waited out the 1 s stall */
+	assert_true(k.disk_waited > 256 * 1024); /* the disk was behind, not the pipe's 64 KiB */
+	assert_int_equal(k.servo, st.published);
+	assert_int_equal(k.cmd, st.published);
+	assert_true(k.ordered);
+	assert_true(k.consecutive);
+	assert_int_equal(k.lost_servo + k.lost_cmd, 0);
+	assert_int_equal(k.lapped_notes, 0);
+}
+
+static void test_write_error_fails_poll_and_close(void **state)
+{
+	(void)state;
+	struct rtctl_rec *r = rtctl_rec_open(&x, "/dev/full", 1u << RC_SERVO);
+	assert_non_null(r);
+	int64_t t = bus_now_ns() - 2000000000;
+	uint64_t idx = 0;
+	int rc = 0;
+	for (int i = 0; i < 300 && rc == 0; i++) { /* within 3 s */
+		t = publish(CAP / 2, t, &idx);
+		rc = rtctl_rec_poll(r);
+		usleep(10000);
+	}
+	assert_int_equal(rc, -1);
+	assert_int_equal(rtctl_rec_close(r), -1);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -227,6 +351,10 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_draining_never_waits_for_writing, setup,
 						teardown),
 		cmocka_unit_test_setup_teardown(test_lapping_counted_exactly, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_blocked_disk_never_stops_draining, setup,
+						teardown),
+		cmocka_unit_test_setup_teardown(test_write_error_fails_poll_and_close, setup,
+						teardown),
 	};
 	tu_filter_from_env();
 	return cmocka_run_group_tests(tests, NULL, NULL);

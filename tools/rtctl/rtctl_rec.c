@@ -17,9 +17,11 @@
 #include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl_chan.h"
 #include "tools/rtctl/rtctl_rec.h"
+#include "tools/rtctl/rtctl_spool.h"
 
 #define NOTE_MAX 240
 #define CHECK_EVERY_NS 100000000 /* writer locks and replaced segments: 10 Hz */
+#define BEHIND_NOTE_BYTES (64u << 20) /* first "waiting for the disk" note, then doubling */
 
 struct note {
 	int64_t t_ns;
@@ -42,7 +44,9 @@ struct chan {
 
 struct rtctl_rec {
 	const struct rtctl *x;
-	FILE *f;
+	struct rtctl_spool *spool;
+	FILE *f;                 /* the spool's stream */
+	size_t behind_note_bytes; /* the next "waiting for the disk" note */
 	char path[512];
 	int64_t t0_ns, last_check_ns, last_out_ns;
 	int64_t emit_budget_ns;  /* writing time one poll may spend */
@@ -185,12 +189,14 @@ struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsign
 		memset(c->q, 0, cap * c->info->size);
 		c->cap = cap;
 	}
-	r->f = fopen(path, "w");
-	if (!r->f) {
+	r->spool = rtctl_spool_open(path);
+	if (!r->spool) {
 		fprintf(stderr, "rtctl record: %s: cannot create: %s%s\n", r->path, strerror(errno),
 			*path ? "" : " (an empty file name)");
 		goto fail;
 	}
+	r->f = rtctl_spool_file(r->spool);
+	r->behind_note_bytes = BEHIND_NOTE_BYTES;
 	r->t0_ns = bus_now_ns();
 	r->last_out_ns = INT64_MIN;
 	fprintf(r->f,
@@ -367,9 +373,22 @@ int rtctl_rec_poll(struct rtctl_rec *r)
 	size_t b = rtctl_rec_backlog(r);
 	if (b > r->backlog_max)
 		r->backlog_max = b;
-	if (ferror(r->f) && !r->werr) {
-		fprintf(stderr, "rtctl record: %s: write error: %s\n", r->path, strerror(errno));
+	if ((rtctl_spool_handoff(r->spool) < 0 || ferror(r->f)) && !r->werr) {
+		fprintf(stderr, "rtctl record: %s: cannot keep the rows: %s\n", r->path,
+			strerror(errno));
 		r->werr = true;
+	}
+	int e = rtctl_spool_error(r->spool);
+	if (e && !r->werr) {
+		fprintf(stderr, "rtctl record: %s: write error: %s\n", r->path, strerror(e));
+		r->werr = true;
+	}
+	size_t w = rtctl_spool_waiting(r->spool);
+	if (w >= r->behind_note_bytes) {
+		note(r, now, "the file is behind: %.0f MiB of rows in memory waiting for the disk",
+		     (double)w / (1 << 20));
+		while (r->behind_note_bytes <= w)
+			r->behind_note_bytes *= 2;
 	}
 	return r->werr ? -1 : 0;
 }
@@ -405,14 +424,21 @@ int rtctl_rec_close(struct rtctl_rec *r)
 		bus_reader_close(c->r);
 		free(c->q);
 	}
-	/* the hold time's records always wait; more is the disk or CPU behind */
-	fprintf(r->f, "; most records waiting to be written: %zu\n", r->backlog_max);
-	fprintf(stderr, "; at most %zu records waited to be written\n", r->backlog_max);
+	/* the hold time's records always wait; more is the CPU behind; bytes
+	 * waiting for the disk are the disk behind */
+	size_t disk = rtctl_spool_max_waiting(r->spool);
+	fprintf(r->f, "; most records waiting to be written: %zu; most bytes waiting for the "
+		      "disk: %zu\n", r->backlog_max, disk);
+	fprintf(stderr, "; at most %zu records waited to be written, %zu bytes for the disk\n",
+		r->backlog_max, disk);
 	int rc = r->werr || ferror(r->f) ? -1 : 0;
-	if (fclose(r->f) != 0)
+	int e = rtctl_spool_close(r->spool);
+	if (e) {
+		fprintf(stderr, "rtctl record: %s: write error: %s\n", r->path, strerror(e));
 		rc = -1;
-	if (rc < 0)
+	} else if (rc < 0) {
 		fprintf(stderr, "rtctl record: %s: write error\n", r->path);
+	}
 	free(r->notes);
 	free(r);
 	return rc;
