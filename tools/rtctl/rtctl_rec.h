@@ -10,19 +10,22 @@
  * columns and leaves the others empty. Lines starting with '#' are notes:
  * records lost to lapping, gaps (no record for longer than the channel's
  * staleness window), heartbeat stale/fresh, writer death and restarts
- * (epoch), and at the end the count per channel and the most records that
- * waited to be written after a poll (the hold time's, or more when the
- * writing fell behind). Notes go to stderr too.
+ * (epoch), the file falling behind the disk, and at the end the count per
+ * channel, the most records that waited to be formatted after a poll (the
+ * hold time's, or more when the CPU fell behind) and the most bytes that
+ * waited for the disk. Notes go to stderr too.
  *
  * Invariants
  *  - The caller polls often enough (every few ms): records are drained from
  *    the rings at every poll, so only a poll late by a ring's capacity loses
  *    records, and every loss is counted exactly and noted.
  *  - Draining never waits for writing: one poll spends at most
- *    RTCTL_REC_EMIT_BUDGET_S writing rows (checked every RTCTL_REC_BATCH
- *    rows); a backlog (a slow disk, a CPU shared with a 10 kHz loop) stays
- *    in the queues, which grow, and is written by the following polls and
- *    at close: writing delays the next drain by the budget at most.
+ *    RTCTL_REC_EMIT_BUDGET_S formatting rows (checked every RTCTL_REC_BATCH
+ *    rows); a backlog (a CPU shared with a 10 kHz loop) stays in the
+ *    queues, which grow, and is formatted by the following polls and at
+ *    close. The file is written by the spool's thread (rtctl_spool.h): a
+ *    write() that blocks holds up the file, never a poll; its bytes wait
+ *    in memory, noted at 64 MiB and each doubling.
  *  - Rows leave in time order: a record waits RTCTL_REC_HOLD_S after its
  *    time stamp for the slower channels' records of the same moment; a
  *    record published later than that is still written (its note says so).
