@@ -31,7 +31,9 @@
 # pages during the first pass round them (the 10 kHz ctl ring of 64 Ki
 # slots: 6.6 s); the warm-up (LOAD_WARMUP_S, default 60 s, a third of
 # shorter runs) covers that (the recorder's queues are allocated and touched
-# at its start, for a full ring each: a stall never grows them). After it a
+# at its start, for a full ring each, and so are 4 MiB of its file's write
+# buffers: a stall of the CPU or the disk shorter than those never grows
+# them). After it a
 # process that does not leak keeps its RSS within a few
 # pages (stdio buffers, malloc's trimming). 1 MiB over the remaining 9 minutes
 # is 2 KiB/s: a leak of one 16-byte allocation per control cycle (160 KiB/s)

@@ -26,7 +26,7 @@
 #define SPOOL_CHUNK (64 * 1024)          /* bytes a chunk holds */
 #define SPOOL_HANDOFF_BYTES (16 * 1024)  /* a partial chunk this full goes at a handoff */
 #define SPOOL_HANDOFF_NS 100000000LL     /* ... or one this old (the file trails by 0.1 s) */
-#define SPOOL_FREE_MAX 64                /* written chunks kept for reuse (4 MiB) */
+#define SPOOL_FREE_MAX 64                /* chunks allocated at open, kept for reuse (4 MiB) */
 
 struct chunk {
 	struct chunk *next;
@@ -174,6 +174,19 @@ struct rtctl_spool *rtctl_spool_open(const char *path)
 		errno = e;
 		return NULL;
 	}
+	/* the free list filled and touched now: a disk up to SPOOL_FREE_MAX
+	 * chunks behind costs no allocation and no growth */
+	for (; s->nfree < SPOOL_FREE_MAX; s->nfree++) {
+		struct chunk *c = malloc(sizeof *c);
+		if (!c) {
+			errno = ENOMEM;
+			s->fd = -1;
+			goto fail;
+		}
+		memset(c, 0, sizeof *c);
+		c->next = s->free;
+		s->free = c;
+	}
 	s->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
 	if (s->fd < 0)
 		goto fail;
@@ -210,6 +223,10 @@ fail:
 	pthread_cond_destroy(&s->cv);
 	pthread_mutex_destroy(&s->mu);
 	free(s->cur);
+	for (struct chunk *c = s->free, *n; c; c = n) {
+		n = c->next;
+		free(c);
+	}
 	free(s);
 	errno = e;
 	return NULL;

@@ -18,8 +18,9 @@
  *    rtctl_spool_close().
  *  - Memory grows with what waits for the disk (nothing is dropped); the
  *    most bytes that waited is reported by rtctl_spool_max_waiting().
- *    Written chunks are kept for reuse (up to SPOOL_FREE_MAX), so a
- *    recording that keeps up does not allocate.
+ *    SPOOL_FREE_MAX chunks (4 MiB) are allocated and touched at open and
+ *    reused, so a disk that falls behind by less than that costs no
+ *    allocation and no growth of the process.
  *  - The thread takes no signal: the caller's SIGINT/SIGTERM handling
  *    stays on the caller's thread.
  */
