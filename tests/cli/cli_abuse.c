@@ -1,8 +1,9 @@
 /*
- * cli_abuse.c - test_cli_abuse's harness (see cli_abuse.h): running one
- * invocation (own process group, stdin /dev/null, output in memfds, killed
- * after TIMEOUT_MS, optionally as nobody), /dev/shm compared before and
- * after, the checks of its output and status, and the fixtures.
+ * cli_abuse.c - the harness of the test_cli_abuse programs (see
+ * cli_abuse.h): running one invocation (own process group, stdin
+ * /dev/null, output in memfds, killed after TIMEOUT_MS, optionally as
+ * nobody), /dev/shm compared before and after, the checks of its output and
+ * status, and the fixtures.
  */
 #include <dirent.h>
 #include <errno.h>

@@ -1,6 +1,7 @@
 /*
- * cli_abuse.h - the harness of test_cli_abuse (see test_cli_abuse.c for what
- * every invocation must do): the programs, the fixtures (oversized, binary
+ * cli_abuse.h - the harness of test_cli_abuse, test_cli_abuse_rtctl and
+ * test_cli_abuse_tune_fit (see test_cli_abuse.c for what every invocation
+ * must do): the programs, the fixtures (oversized, binary
  * and escape-laden arguments; missing, unreadable, special and huge files),
  * and cli_check(), which runs one invocation and judges it, through the
  * T() and T0() macros the cases use.
