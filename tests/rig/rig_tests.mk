@@ -42,9 +42,12 @@ $(TESTBIN)/test_rig_can: | $(RIGSIM) $(SERVOD) $(LOADCELLD) $(STEPPERD)
 $(OBJ)/tests/rig/test_rig_can.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DSTEPPERD_BIN='"$(STEPPERD)"'
 
-$(eval $(call test_prog,test_rig_faults,tests/rig/test_rig_faults.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+# test_rig_faults: the run in its file, the rig, the faults and the
+# recording's check in its kit (rig_faults.h), which starts the programs
+RIG_FAULTS := tests/rig/rig_faults.c tests/rig/rig_faults_break.c tests/rig/rig_faults_rec.c
+$(eval $(call test_prog,test_rig_faults,tests/rig/test_rig_faults.c $(RIG_FAULTS) $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
 TESTS += test_rig_faults
 $(TESTBIN)/test_rig_faults: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD) $(LOADCELLD) $(RTCTL)
-$(OBJ)/tests/rig/test_rig_faults.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
+$(OBJ)/tests/rig/rig_faults.o $(OBJ)/tests/rig/rig_faults_break.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
 	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DRTCTL_BIN='"$(RTCTL)"'
