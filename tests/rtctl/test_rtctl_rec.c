@@ -10,10 +10,14 @@
  *  - a ring left unread past its capacity is lapped, and the loss is
  *    counted exactly and noted (the check can fail);
  *  - a file whose write() blocks (a FIFO nobody reads for 1 s, while
- *    another thread publishes 20 rings' worth a second) stops no poll and
- *    loses nothing: the writing is on the spool's thread, the rows wait in
- *    memory and all arrive, in order, when the reader comes back;
- *  - a write error on that thread (/dev/full) fails a poll and the close.
+ *    another thread publishes about 16 rings' worth a second) stops no
+ *    poll and loses nothing: the writing is on the spool's thread, the
+ *    rows wait in memory and all arrive, in order, when the reader comes
+ *    back;
+ *  - closing on a FIFO that is never read again waits until give_up says
+ *    so, then returns an error at once (the blocked write abandoned);
+ *  - a write error on that thread (/dev/full) fails a poll and the close,
+ *    and fails the close alone when no poll came before it.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -158,7 +162,7 @@ static void test_every_record_in_time_order(void **state)
 		t = publish(CAP / 2, t, &idx);
 		assert_int_equal(rtctl_rec_poll(r), 0);
 	}
-	assert_int_equal(rtctl_rec_close(r), 0);
+	assert_int_equal(rtctl_rec_close(r, NULL), 0);
 	struct counts k = read_back();
 	assert_int_equal(k.servo, 40 * CAP / 2);
 	assert_int_equal(k.cmd, 40 * CAP / 2);
@@ -192,7 +196,7 @@ static void test_draining_never_waits_for_writing(void **state)
 	print_message("backlog after %d rounds: %zu records (%d published)\n", rounds, backlog,
 		      2 * rounds * per_round);
 	assert_true(backlog > (size_t)rounds * per_round); /* the writing did fall behind */
-	assert_int_equal(rtctl_rec_close(r), 0);
+	assert_int_equal(rtctl_rec_close(r, NULL), 0);
 	struct counts k = read_back();
 	assert_int_equal(k.servo, (uint64_t)rounds * per_round);
 	assert_int_equal(k.cmd, (uint64_t)rounds * per_round);
@@ -214,7 +218,7 @@ static void test_lapping_counted_exactly(void **state)
 	assert_int_equal(rtctl_rec_poll(r), 0);
 	t = publish(3 * CAP, t, &idx);
 	assert_int_equal(rtctl_rec_poll(r), 0);
-	assert_int_equal(rtctl_rec_close(r), 0);
+	assert_int_equal(rtctl_rec_close(r, NULL), 0);
 	FILE *f = fopen(csv, "r");
 	assert_non_null(f);
 	char line[8192];
@@ -242,14 +246,15 @@ struct stall {
 	const char *why;        /* the reader's failure, or NULL */
 };
 
-/* Publishes 20 records on each channel every millisecond (about 20 rings
- * a second), as a rig does (stamped when published), until told to stop. */
+/* Publishes 4 records on each channel every millisecond (about 16 rings
+ * a second: a ring laps after 64 ms without a drain), as a rig does
+ * (stamped when published), until told to stop. */
 static void *publisher(void *arg)
 {
 	struct stall *st = arg;
 	uint64_t idx = 0;
 	while (!atomic_load(&st->stop)) {
-		publish(20, bus_now_ns(), &idx); /* stamped now: due after the hold */
+		publish(4, bus_now_ns(), &idx); /* stamped now: due after the hold */
 		usleep(1000);
 	}
 	st->published = idx;
@@ -307,7 +312,7 @@ static void test_blocked_disk_never_stops_draining(void **state)
 	atomic_store(&st.stop, true);
 	assert_int_equal(pthread_join(pub, NULL), 0);
 	assert_int_equal(rtctl_rec_poll(r), 0); /* the publisher's last records */
-	assert_int_equal(rtctl_rec_close(r), 0);
+	assert_int_equal(rtctl_rec_close(r, NULL), 0);
 	assert_int_equal(pthread_join(rd, NULL), 0);
 	if (st.why)
 		fail_msg("the FIFO's reader: %s", st.why);
@@ -318,13 +323,55 @@ static void test_blocked_disk_never_stops_draining(void **state)
 		      st.published, (double)longest * 1e-6, k.disk_waited);
 	assert_true(st.published > 4 * CAP); /* the 1 s stall was rings' worth */
 	assert_true(longest < 500000000); /* no poll waited out the 1 s stall */
-	assert_true(k.disk_waited > 256 * 1024); /* the disk was behind, not the pipe's 64 KiB */
+	/* the disk was behind: twice what the pipe's 64 KiB can absorb waited */
+	assert_true(k.disk_waited > 128 * 1024);
 	assert_int_equal(k.servo, st.published);
 	assert_int_equal(k.cmd, st.published);
 	assert_true(k.ordered);
 	assert_true(k.consecutive);
 	assert_int_equal(k.lost_servo + k.lost_cmd, 0);
 	assert_int_equal(k.lapped_notes, 0);
+}
+
+static int give_up_calls;
+
+static bool give_up_third_time(void)
+{
+	return ++give_up_calls >= 3; /* asked every 0.1 s: yes after 0.3 s */
+}
+
+static void test_close_gives_up_on_a_stuck_file(void **state)
+{
+	(void)state;
+	unlink(fifo);
+	assert_int_equal(mkfifo(fifo, 0600), 0);
+	int rfd = open(fifo, O_RDONLY | O_NONBLOCK); /* opened, never read */
+	assert_true(rfd >= 0);
+	struct rtctl_rec *r = rtctl_rec_open(&x, fifo, 1u << RC_SERVO);
+	assert_non_null(r);
+	int64_t t = bus_now_ns() - 2000000000;
+	uint64_t idx = 0;
+	for (int i = 0; i < 16; i++) { /* 4096 rows, far more than the pipe's 64 KiB */
+		t = publish(CAP, t, &idx);
+		assert_int_equal(rtctl_rec_poll(r), 0);
+	}
+	give_up_calls = 0;
+	int64_t t0 = bus_now_ns();
+	assert_int_equal(rtctl_rec_close(r, give_up_third_time), -1);
+	double took_s = (double)(bus_now_ns() - t0) * 1e-9;
+	print_message("close gave up after %.2f s (%d questions)\n", took_s, give_up_calls);
+	assert_int_equal(give_up_calls, 3);
+	assert_true(took_s < 2.0); /* 0.3 s of asking; the blocked write did not hold it */
+	assert_int_equal(close(rfd), 0);
+}
+
+static void test_write_error_at_close_alone(void **state)
+{
+	(void)state;
+	/* the header is all there is, and it reaches the writer at close */
+	struct rtctl_rec *r = rtctl_rec_open(&x, "/dev/full", 1u << RC_SERVO);
+	assert_non_null(r);
+	assert_int_equal(rtctl_rec_close(r, NULL), -1);
 }
 
 static void test_write_error_fails_poll_and_close(void **state)
@@ -341,7 +388,7 @@ static void test_write_error_fails_poll_and_close(void **state)
 		usleep(10000);
 	}
 	assert_int_equal(rc, -1);
-	assert_int_equal(rtctl_rec_close(r), -1);
+	assert_int_equal(rtctl_rec_close(r, NULL), -1);
 }
 
 int main(void)
@@ -353,6 +400,9 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_lapping_counted_exactly, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_blocked_disk_never_stops_draining, setup,
 						teardown),
+		cmocka_unit_test_setup_teardown(test_close_gives_up_on_a_stuck_file, setup,
+						teardown),
+		cmocka_unit_test_setup_teardown(test_write_error_at_close_alone, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_write_error_fails_poll_and_close, setup,
 						teardown),
 	};

@@ -82,6 +82,12 @@ int rtctl_parse_seconds(const char *s, double *out);
 void rtctl_catch_signals(void);
 bool rtctl_interrupted(void);
 
+/* For a wait that a further Ctrl-C may cut short (closing a recording on
+ * a disk that does not take it): rtctl_signalled_since_mark() is true
+ * once a signal is caught after the last rtctl_mark_signals(). */
+void rtctl_mark_signals(void);
+bool rtctl_signalled_since_mark(void);
+
 /* Sleeps s seconds (returns early on a caught signal). */
 void rtctl_sleep_s(double s);
 

@@ -189,7 +189,7 @@ struct rtctl_rec *rtctl_rec_open(const struct rtctl *x, const char *path, unsign
 		memset(c->q, 0, cap * c->info->size);
 		c->cap = cap;
 	}
-	r->spool = rtctl_spool_open(path);
+	r->spool = rtctl_spool_open(path, r->path);
 	if (!r->spool) {
 		fprintf(stderr, "rtctl record: %s: cannot create: %s%s\n", r->path, strerror(errno),
 			*path ? "" : " (an empty file name)");
@@ -374,13 +374,11 @@ int rtctl_rec_poll(struct rtctl_rec *r)
 	if (b > r->backlog_max)
 		r->backlog_max = b;
 	if ((rtctl_spool_handoff(r->spool) < 0 || ferror(r->f)) && !r->werr) {
-		fprintf(stderr, "rtctl record: %s: cannot keep the rows: %s\n", r->path,
-			strerror(errno));
-		r->werr = true;
-	}
-	int e = rtctl_spool_error(r->spool);
-	if (e && !r->werr) {
-		fprintf(stderr, "rtctl record: %s: write error: %s\n", r->path, strerror(e));
+		int e = rtctl_spool_error(r->spool);
+		fprintf(stderr, "rtctl record: %s: write error: %s%s\n", r->path,
+			strerror(e ? e : EIO),
+			e == ENOMEM ? " (no memory for the rows waiting; the file ends before them)"
+				    : "");
 		r->werr = true;
 	}
 	size_t w = rtctl_spool_waiting(r->spool);
@@ -406,7 +404,7 @@ void rtctl_rec_set_emit_budget(struct rtctl_rec *r, double s)
 	r->emit_budget_ns = s > 0 ? (int64_t)(s * 1e9) : 0;
 }
 
-int rtctl_rec_close(struct rtctl_rec *r)
+int rtctl_rec_close(struct rtctl_rec *r, bool (*give_up)(void))
 {
 	int64_t now = bus_now_ns();
 	for (int i = 0; i < RC_COUNT; i++)
@@ -431,14 +429,10 @@ int rtctl_rec_close(struct rtctl_rec *r)
 		      "disk: %zu\n", r->backlog_max, disk);
 	fprintf(stderr, "; at most %zu records waited to be written, %zu bytes for the disk\n",
 		r->backlog_max, disk);
-	int rc = r->werr || ferror(r->f) ? -1 : 0;
-	int e = rtctl_spool_close(r->spool);
-	if (e) {
+	int e = rtctl_spool_close(r->spool, give_up);
+	if (e && !r->werr && e != ECANCELED) /* a poll said it already; close says a give-up */
 		fprintf(stderr, "rtctl record: %s: write error: %s\n", r->path, strerror(e));
-		rc = -1;
-	} else if (rc < 0) {
-		fprintf(stderr, "rtctl record: %s: write error\n", r->path);
-	}
+	int rc = r->werr || e ? -1 : 0;
 	free(r->notes);
 	free(r);
 	return rc;

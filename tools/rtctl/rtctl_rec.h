@@ -62,7 +62,9 @@ size_t rtctl_rec_backlog(const struct rtctl_rec *r);
  * default; 0, in tests, writes one batch per poll). */
 void rtctl_rec_set_emit_budget(struct rtctl_rec *r, double s);
 
-/* Writes everything left and the counts, closes. 0, or -1 (printed). */
-int rtctl_rec_close(struct rtctl_rec *r);
+/* Writes everything left and the counts, closes: waits for the disk as
+ * long as it takes unless give_up (NULL: never; rtctl: a signal since
+ * the recording ended) says to leave the file short. 0, or -1 (printed). */
+int rtctl_rec_close(struct rtctl_rec *r, bool (*give_up)(void));
 
 #endif

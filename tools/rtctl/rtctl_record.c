@@ -93,7 +93,8 @@ int rtctl_record(const struct rtctl *x, int argc, char **argv)
 		rtctl_sleep_s(POLL_S);
 		rc = rtctl_rec_poll(r);
 	}
-	if (rtctl_rec_close(r) < 0)
+	rtctl_mark_signals(); /* a Ctrl-C from here gives up on a disk that does not take the rest */
+	if (rtctl_rec_close(r, rtctl_signalled_since_mark) < 0)
 		rc = -1;
 	return rc ? RTCTL_FAIL : RTCTL_OK;
 }

@@ -42,7 +42,8 @@ static bool go_idle(const struct rtctl *x, int64_t t0_ns)
 
 static int finish(struct rtctl_rec *rec, int rc)
 {
-	if (rec && rtctl_rec_close(rec) < 0)
+	rtctl_mark_signals(); /* a Ctrl-C from here gives up on a disk that does not take the rest */
+	if (rec && rtctl_rec_close(rec, rtctl_signalled_since_mark) < 0)
 		rc = RTCTL_FAIL;
 	fflush(stdout);
 	return rc;

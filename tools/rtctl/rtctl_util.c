@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -14,26 +15,41 @@
 #include "tools/rtctl/rtctl.h"
 #include "tools/rtctl/rtctl_help.h"
 
-static volatile sig_atomic_t interrupted;
+static volatile sig_atomic_t signals; /* caught so far */
+static sig_atomic_t signals_at_mark;
 
 static void on_signal(int sig)
 {
 	(void)sig;
-	interrupted = 1;
+	signals++; /* only this handler writes it; SIGINT and SIGTERM mask each other */
 }
 
 void rtctl_catch_signals(void)
 {
 	struct sigaction sa = { .sa_handler = on_signal };
 	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
-	signal(SIGPIPE, SIG_IGN);
+	sigaddset(&sa.sa_mask, SIGINT);
+	sigaddset(&sa.sa_mask, SIGTERM);
+	/* with valid arguments these cannot fail; checked all the same */
+	if (sigaction(SIGINT, &sa, NULL) < 0 || sigaction(SIGTERM, &sa, NULL) < 0 ||
+	    signal(SIGPIPE, SIG_IGN) == SIG_ERR)
+		fprintf(stderr, "rtctl: cannot catch SIGINT/SIGTERM: %s (Ctrl-C will end rtctl "
+				"without closing its work)\n", strerror(errno));
 }
 
 bool rtctl_interrupted(void)
 {
-	return interrupted != 0;
+	return signals != 0;
+}
+
+void rtctl_mark_signals(void)
+{
+	signals_at_mark = signals;
+}
+
+bool rtctl_signalled_since_mark(void)
+{
+	return signals != signals_at_mark;
 }
 
 void rtctl_sleep_s(double s)
