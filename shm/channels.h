@@ -36,7 +36,7 @@
 #define CH_TYPE_STEPPER BUS_TYPE(0x0004, 1)
 #define CH_TYPE_CMD BUS_TYPE(0x0005, 2) /* v2: tare_seq */
 #define CH_TYPE_CTL BUS_TYPE(0x0006, 2) /* v2: wakeup_max_ns, rt_flags, requests */
-#define CH_TYPE_TRUTH BUS_TYPE(0x0007, 3) /* v3: the CAN devices */
+#define CH_TYPE_TRUTH BUS_TYPE(0x0007, 4) /* v3: the CAN devices; v4: slipped_steps, xbee_merged */
 
 #define CH_RSSI_NONE INT32_MIN
 
@@ -198,8 +198,9 @@ struct ch_truth_rec {
 	uint64_t xbee_overflows;  /* frames not queued: the pty's reader is not keeping up */
 	uint64_t xbee_flushes;    /* the line was full (no reader) and its unread bytes dropped */
 	uint64_t xbee_write_errors;
-	uint64_t overruns;        /* model thread wake-ups missed (the model caught up) */
+	uint64_t overruns;        /* model thread wake-ups missed (caught up, or slipped) */
 	uint64_t slipped_steps;   /* steps not caught up (stalls beyond EMU_CATCH_UP_S) */
+	uint64_t xbee_merged;     /* gyro samples of a catch-up not sent (only the latest was) */
 	/* the CAN bus: the drive (enum cia402_state, enum co_nmt_state) and the load cell */
 	uint32_t drive_state, drive_nmt;
 	uint64_t can_rx, can_tx, can_tx_failed;

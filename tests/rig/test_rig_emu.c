@@ -8,9 +8,10 @@
  * omega2 matches the truth at the sample within the quantisation; SIGTERM
  * ends it with status 0 and removes the link; a bad configuration and a
  * link path taken by a file are refused with their reasons; a stall of
- * the whole process (SIGSTOP) is caught up in one period with each device
- * saying its latest sample once, and a stall beyond EMU_CATCH_UP_S leaves
- * the model behind by the rest, counted as slipped.
+ * the whole process (SIGSTOP) is caught up in one period with each direct
+ * device saying its latest sample once and the sensor's merged samples
+ * counted, and a stall beyond EMU_CATCH_UP_S leaves the model behind by
+ * the rest, counted as slipped in truth and in the exit summary.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -92,19 +93,28 @@ static void test_emulated_rig_end_to_end(void **state)
 		}
 		tu_sleep_ms(1);
 	}
-	/* one truth record per 1 ms step, model time = wall time */
+	/* one truth record per 1 ms period, at least one step each, and model
+	 * + slipped time within a step of wall time at every record (a late
+	 * wake-up catches up in its own period), so between two records
+	 * within two steps */
 	assert_int_equal(lost_total, 0);
 	assert_true(nt > 1800);
-	for (size_t i = 1; i < nt; i++)
-		assert_true(fabs(truth[i].model_t_s - truth[i - 1].model_t_s - 0.001) < 1e-9 ||
-			    truth[i].overruns > truth[i - 1].overruns);
+	for (size_t i = 1; i < nt; i++) {
+		double dm = truth[i].model_t_s - truth[i - 1].model_t_s;
+		double ds = (double)(truth[i].slipped_steps - truth[i - 1].slipped_steps) * 0.001;
+		double dw = (double)(truth[i].h.t_ns - truth[i - 1].h.t_ns) * 1e-9;
+		if (dm < 0.001 - 1e-9 || fabs(dm + ds - dw) >= 0.002)
+			fail_msg("truth records %zu..%zu: model %+.6f s, slipped %.3f s, wall %+.6f s",
+				 i - 1, i, dm, ds, dw);
+	}
 	double model = truth[nt - 1].model_t_s - truth[0].model_t_s;
 	double wall = (double)(truth[nt - 1].h.t_ns - truth[0].h.t_ns) * 1e-9;
 	double slipped = (double)(truth[nt - 1].slipped_steps - truth[0].slipped_steps) * 0.001;
 	print_message("%zu truth records; model %.4f s over wall %.4f s; overruns %llu, "
 		      "%.3f s not caught up\n",
 		      nt, model, wall, (unsigned long long)truth[nt - 1].overruns, slipped);
-	/* every missed step is either caught up or counted as slipped */
+	/* every missed step is either caught up or counted as slipped (each
+	 * end within a step of its wall time) */
 	assert_true(fabs(model + slipped - wall) < 0.002 + 0.002 * wall);
 	/* and a stall of this host (up to EMU_CATCH_UP_S) is caught up */
 	assert_true(fabs(model - wall) < 0.01 + 0.002 * wall);
@@ -163,18 +173,35 @@ static void test_emulated_rig_end_to_end(void **state)
 /* Reads truth and servo records until the truth record at or after wall
  * time until_ns; checks that the servo channel never carries two records
  * of one period (no burst after a catch-up). */
-static struct ch_truth_rec read_until(struct bus_reader *tr, struct bus_reader *sv, int64_t until_ns,
-				      int64_t *last_servo_ns)
+/* The direct devices' records so far, each later than the one before (a
+ * catch-up said once per device, never as a burst at one time stamp). */
+struct direct_seen {
+	struct bus_reader *sv, *lc;
+	int64_t servo_ns, loadcell_ns;
+	uint64_t servo_n, loadcell_n;
+};
+
+static struct ch_truth_rec read_until(struct bus_reader *tr, struct direct_seen *d,
+				      int64_t until_ns)
 {
 	struct ch_truth_rec t = { 0 };
 	for (;;) {
 		uint64_t lost;
 		struct ch_servo_rec s;
-		while (bus_reader_next(sv, &s, &lost) == 1) {
+		while (bus_reader_next(d->sv, &s, &lost) == 1) {
 			assert_int_equal(lost, 0);
-			if (s.h.t_ns <= *last_servo_ns)
+			if (s.h.t_ns <= d->servo_ns)
 				fail_msg("two servo records at or before %lld ns", (long long)s.h.t_ns);
-			*last_servo_ns = s.h.t_ns;
+			d->servo_ns = s.h.t_ns;
+			d->servo_n++;
+		}
+		struct ch_loadcell_rec l;
+		while (bus_reader_next(d->lc, &l, &lost) == 1) {
+			assert_int_equal(lost, 0);
+			if (l.h.t_ns <= d->loadcell_ns)
+				fail_msg("two loadcell records at or before %lld ns", (long long)l.h.t_ns);
+			d->loadcell_ns = l.h.t_ns;
+			d->loadcell_n++;
 		}
 		int r;
 		while ((r = bus_reader_next(tr, &t, &lost)) == 1)
@@ -206,35 +233,54 @@ static void test_stall_caught_up(void **state)
 	rig_start(&sim, "rigsim-stall", RIGSIM_BIN, args);
 	struct bus_reader *tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec),
 					   BUS_FROM_HEAD, 5000);
-	struct bus_reader *sv = rig_attach(CH_SERVO, CH_TYPE_SERVO, sizeof(struct ch_servo_rec),
-					   BUS_FROM_HEAD, 5000);
+	struct direct_seen d = {
+		.sv = rig_attach(CH_SERVO, CH_TYPE_SERVO, sizeof(struct ch_servo_rec), BUS_FROM_HEAD,
+				 5000),
+		.lc = rig_attach(CH_LOADCELL, CH_TYPE_LOADCELL, sizeof(struct ch_loadcell_rec),
+				 BUS_FROM_HEAD, 5000),
+	};
 	if (!tu_file_has(sim.log, "rigsim", "emulated rig running", 5000))
 		rig_dump(&sim, 1);
-	int64_t last_servo_ns = 0;
-	struct ch_truth_rec t0 = read_until(tr, sv, bus_now_ns() + 200000000LL, &last_servo_ns);
-	/* 150 ms stopped: caught up in full */
-	stall(sim.pid, 150);
-	struct ch_truth_rec t1 = read_until(tr, sv, bus_now_ns() + 100000000LL, &last_servo_ns);
-	print_message("150 ms stall: %llu wake-ups missed, model %.4f s behind, %llu steps slipped\n",
+	struct ch_truth_rec t0 = read_until(tr, &d, bus_now_ns() + 200000000LL);
+	/* 100 ms stopped: caught up in full (150 ms to spare of EMU_CATCH_UP_S
+	 * for this test's own lateness), the sensor's samples merged */
+	stall(sim.pid, 100);
+	struct ch_truth_rec t1 = read_until(tr, &d, bus_now_ns() + 100000000LL);
+	print_message("100 ms stall: %llu wake-ups missed, model %.4f s behind, %llu steps slipped, "
+		      "%llu gyro samples merged\n",
 		      (unsigned long long)(t1.overruns - t0.overruns), behind_s(&t1, &t0),
-		      (unsigned long long)t1.slipped_steps);
-	assert_true(t1.overruns - t0.overruns >= 140);
+		      (unsigned long long)t1.slipped_steps,
+		      (unsigned long long)(t1.xbee_merged - t0.xbee_merged));
+	assert_true(t1.overruns - t0.overruns >= 90);
 	assert_int_equal(t1.slipped_steps, 0);
 	assert_true(fabs(behind_s(&t1, &t0)) < 0.005);
+	assert_true(t1.xbee_merged - t0.xbee_merged >= 8); /* 100 Hz gyro: ~10 in the stall */
 	/* 600 ms stopped: 250 ms caught up, the rest slipped and counted */
 	stall(sim.pid, 600);
-	struct ch_truth_rec t2 = read_until(tr, sv, bus_now_ns() + 100000000LL, &last_servo_ns);
+	struct ch_truth_rec t2 = read_until(tr, &d, bus_now_ns() + 100000000LL);
 	double slipped = (double)t2.slipped_steps * 0.001;
-	print_message("600 ms stall: %llu wake-ups missed, model %.4f s behind, %.3f s slipped\n",
-		      (unsigned long long)(t2.overruns - t1.overruns), behind_s(&t2, &t0), slipped);
+	print_message("600 ms stall: %llu wake-ups missed, model %.4f s behind, %.3f s slipped, "
+		      "%llu gyro samples merged; %llu servo and %llu loadcell records in all\n",
+		      (unsigned long long)(t2.overruns - t1.overruns), behind_s(&t2, &t0), slipped,
+		      (unsigned long long)(t2.xbee_merged - t1.xbee_merged),
+		      (unsigned long long)d.servo_n, (unsigned long long)d.loadcell_n);
 	assert_true(slipped > 0.6 - EMU_CATCH_UP_S - 0.01);
 	assert_true(fabs(behind_s(&t2, &t0) - slipped) < 0.005);
+	assert_true(t2.xbee_merged - t1.xbee_merged >= 20); /* ~25 in the 0.25 s caught up */
+	assert_true(d.servo_n > 100 && d.loadcell_n > 100);
 	assert_int_equal(rig_stop(&sim, 5000), 0);
+	/* the exit summary says the slip, with the count truth had (or more:
+	 * the host may have stalled again since) */
 	char *log = rig_log(&sim);
-	assert_non_null(strstr(log, "not: model time"));
+	const char *at = strstr(log, " model steps caught up, ");
+	assert_non_null(at);
+	unsigned long long not_caught_up = 0;
+	assert_int_equal(sscanf(at, " model steps caught up, %llu not:", &not_caught_up), 1);
+	assert_true(not_caught_up >= t2.slipped_steps);
 	free(log);
 	bus_reader_close(tr);
-	bus_reader_close(sv);
+	bus_reader_close(d.sv);
+	bus_reader_close(d.lc);
 }
 
 static void test_refusals(void **state)

@@ -47,6 +47,8 @@ struct emu_rt {
 	int64_t period_ns;
 	int64_t last_wake_ns;
 	uint64_t last_overruns;
+	int64_t start_ns;            /* the first period's planned wake-up (0: not yet) */
+	uint64_t steps_owed;         /* steps due by the last wake-up: taken + slipped */
 	uint64_t catch_up_max;       /* steps one period may take: EMU_CATCH_UP_S of model time */
 	uint64_t catch_up_steps;     /* steps taken beyond one per period */
 	uint64_t slipped_steps;      /* steps missed beyond catch_up_max: model time behind wall */
@@ -124,6 +126,7 @@ static void publish_truth(struct emu_rt *e, int64_t now_ns)
 		.xbee_write_errors = e->write_errors,
 		.overruns = e->last_overruns,
 		.slipped_steps = e->slipped_steps,
+		.xbee_merged = x->merged,
 		.drive_state = e->can.drive_on ? (uint32_t)e->can.drive.state : 0,
 		.drive_nmt = e->can.drive_on ? (uint32_t)e->can.drive.nmt : 0,
 		.can_rx = e->can.n.rx,
@@ -139,8 +142,18 @@ static void cycle(void *arg, const struct rt_tick *tick)
 {
 	struct emu_rt *e = arg;
 	int64_t now = tick->wake_ns;
-	uint64_t missed = tick->overruns - e->last_overruns;
 	e->last_overruns = tick->overruns;
+	/* steps due by this wake-up, from wall time: a late wake-up catches
+	 * up in its own period (the runtime counts its missed periods only
+	 * after it), so every truth record has model + slipped time within a
+	 * step of the wall time since the start (at least one step a period:
+	 * a period's planned time is past the last wake-up) */
+	if (!e->start_ns)
+		e->start_ns = tick->planned_ns;
+	uint64_t due = (uint64_t)((now - e->start_ns) / e->period_ns) + 1;
+	uint64_t need = due > e->steps_owed ? due - e->steps_owed : 1;
+	e->steps_owed += need;
+	uint64_t missed = need - 1;
 	uint64_t extra = missed < e->catch_up_max - 1 ? missed : e->catch_up_max - 1;
 	e->catch_up_steps += extra;
 	e->slipped_steps += missed - extra;
@@ -152,17 +165,23 @@ static void cycle(void *arg, const struct rt_tick *tick)
 	/* After missed wake-ups the model catches up in one burst, but each
 	 * device says its latest sample once: the samples of a stall were
 	 * never on the wire, and a burst of them at one time stamp would tell
-	 * the drivers of a rig that does not exist. */
-	bool loadcell = false, servo = false, gyro = false;
+	 * the drivers of a rig that does not exist. The direct devices' sample
+	 * counters are the plant's, so they skip the merged samples; the XBee
+	 * sensor's counts frames built, so its merged samples are counted in
+	 * truth's xbee_merged instead (xbeed sees no loss on the radio). */
+	bool loadcell = false, servo = false;
+	uint64_t gyro = 0;
 	for (uint64_t i = 0; i <= extra; i++) {
 		plant_step(&e->plant, &e->in, &e->out);
 		loadcell |= e->out.loadcell_fresh;
 		servo |= e->out.servo_fresh;
-		gyro |= e->out.gyro_fresh;
+		gyro += e->out.gyro_fresh;
 	}
+	if (gyro > 1)
+		e->xbee.n.merged += gyro - 1;
 	e->out.loadcell_fresh = loadcell;
 	e->out.servo_fresh = servo;
-	e->out.gyro_fresh = gyro;
+	e->out.gyro_fresh = gyro > 0;
 	emu_direct_publish(&e->direct, &e->out, now);
 	emu_can_tick(&e->can, now, &e->out);
 	if (gyro)
@@ -327,7 +346,8 @@ static void report(const struct emu_main *m)
 		"bursts (%llu bytes), %llu bad checksums, %llu truncated, %llu dropped, %llu not "
 		"queued, %llu line flushes, %llu write errors%s%s; lead screw: %lld steps net, "
 		"%llu edges, %llu while disabled, %llu edge records lost; %llu wake-ups missed "
-		"(%llu model steps caught up, %llu not: model time %.3f s behind wall time)\n",
+		"(%llu model steps caught up, %llu not: model time %.3f s behind wall time; "
+		"%llu gyro samples merged)\n",
 		plant_time_s(&e->plant), (unsigned long long)x->samples,
 		(unsigned long long)x->frames, (unsigned long long)x->garbage_bursts,
 		(unsigned long long)x->garbage_bytes, (unsigned long long)x->bad_checksums,
@@ -338,7 +358,7 @@ static void report(const struct emu_main *m)
 		(unsigned long long)e->gpio.edges, (unsigned long long)e->gpio.disabled_edges,
 		(unsigned long long)e->gpio.lost, (unsigned long long)e->last_overruns,
 		(unsigned long long)e->catch_up_steps, (unsigned long long)e->slipped_steps,
-		(double)e->slipped_steps * (double)e->period_ns * 1e-9);
+		(double)e->slipped_steps * (double)e->period_ns * 1e-9, (unsigned long long)x->merged);
 	if (e->can.port_open)
 		fprintf(stderr,
 			"rigsim: CAN: %llu frames received, %llu sent (%llu failed%s%s), %llu load-cell "

@@ -19,9 +19,11 @@
  *      frames waiting go to the emulated drive
  *   2. the top drive's command (the CAN drive's speed demand, or cmd
  *      through the direct top drive)
- *   3. the plant steps (one step per period; after missed wake-ups, as many
- *      as were missed, up to EMU_CATCH_UP_S of model time, so model time
- *      keeps to wall time; the devices then say only their latest sample)
+ *   3. the plant steps (one step per period; after a late or missed
+ *      wake-up, as many as wall time says are due, up to EMU_CATCH_UP_S of
+ *      model time, so model time keeps to wall time within a step; the
+ *      devices then say only their latest sample, the XBee sensor's merged
+ *      samples counted in truth's xbee_merged)
  *   4. the direct devices publish their fresh samples, the CAN drive its
  *      heartbeat and TPDO, the CAN load cell its frame, the CAN faults
  *      due happen; a fresh gyro sample becomes a frame queued on the

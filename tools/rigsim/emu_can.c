@@ -129,7 +129,7 @@ int emu_can_open(struct emu_can *c, const struct offline_config *cfg, int64_t no
 	c->bus_off_ns = at_ns(e->fault_bus_off_at_s);
 	c->freeze_ns = at_ns(e->fault_loadcell_freeze_at_s);
 	c->garbage_per_ns = e->fault_can_garbage_hz * 1e-9;
-	c->step_ns = llround(cfg->plant.sim.step_s * 1e9);
+	c->garbage_last_ns = now_ns;
 	return 0;
 }
 
@@ -173,7 +173,9 @@ static void faults(struct emu_can *c, int64_t now_ns)
 		c->bus_off_done = true;
 	}
 	if (c->garbage_per_ns > 0) {
-		c->garbage_credit += c->garbage_per_ns * (double)c->step_ns;
+		/* by wall time: a tick after a catch-up owes the whole stall's */
+		c->garbage_credit += c->garbage_per_ns * (double)(now_ns - c->garbage_last_ns);
+		c->garbage_last_ns = now_ns;
 		while (c->garbage_credit >= 1) {
 			c->garbage_credit -= 1;
 			uint64_t r = prng_next(&c->g);

@@ -65,7 +65,7 @@ struct emu_can {
 	uint16_t drive_fault_code;
 	bool drive_fault_done, bus_off_done, silent;
 	double garbage_per_ns, garbage_credit;
-	int64_t step_ns;             /* the model step between ticks */
+	int64_t garbage_last_ns;     /* the tick that last added garbage credit */
 	struct emu_can_counts n;
 };
 

@@ -50,6 +50,9 @@ struct emu_xbee_counts {
 	uint64_t garbage_bursts, garbage_bytes;
 	uint64_t bad_checksums, truncated, dropped;
 	uint64_t overflows; /* frames not queued: no room */
+	uint64_t merged;    /* gyro samples of a catch-up no frame carried (emu.c counts them:
+			     * after a host stall only the latest is sent, and the counter,
+			     * one per frame built, does not skip them) */
 };
 
 struct emu_xbee {

@@ -95,6 +95,7 @@ static const struct rtctl_field truth_f[] = {
 	F(ch_truth_rec, xbee_dropped, RK_U64),   F(ch_truth_rec, xbee_overflows, RK_U64),
 	F(ch_truth_rec, xbee_flushes, RK_U64),   F(ch_truth_rec, xbee_write_errors, RK_U64),
 	F(ch_truth_rec, overruns, RK_U64),       F(ch_truth_rec, slipped_steps, RK_U64),
+	F(ch_truth_rec, xbee_merged, RK_U64),
 	F(ch_truth_rec, drive_state, RK_U32),
 	F(ch_truth_rec, drive_nmt, RK_U32),      F(ch_truth_rec, can_rx, RK_U64),
 	F(ch_truth_rec, can_tx, RK_U64),         F(ch_truth_rec, can_tx_failed, RK_U64),
