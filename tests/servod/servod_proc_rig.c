@@ -155,6 +155,21 @@ double until_flags(struct rig *r, uint32_t mask, uint32_t want, double timeout_s
 	return -1;
 }
 
+/* Opens the hub on its path, starts its thread and the test's drive's
+ * port on it. */
+static void hub_up(struct rig *r)
+{
+	char err[CAN_PORT_ERR_MAX];
+	if (can_hub_open(&hub, r->hub_path, err) < 0)
+		fail_msg("%s", err);
+	atomic_store(&hub_stop, 0);
+	assert_int_equal(pthread_create(&r->hub_th, NULL, hub_thread, NULL), 0);
+	if (can_port_open(&r->port, r->ifname, NULL, 0, err) < 0)
+		fail_msg("%s", err);
+	r->port_open = true;
+}
+
+
 void rig_start(struct rig *r, const char *tag, const char *const *more)
 {
 	int notify_fd = r->notify_fd;
@@ -172,14 +187,7 @@ void rig_start(struct rig *r, const char *tag, const char *const *more)
 	tu_cleanup_channel(r->inst, CH_CMD);
 	snprintf(r->hub_path, sizeof r->hub_path, "/tmp/rtrig-servod-hub.%d.%s", (int)getpid(), tag);
 	snprintf(r->ifname, sizeof r->ifname, "hub:%s", r->hub_path);
-	char err[CAN_PORT_ERR_MAX];
-	if (can_hub_open(&hub, r->hub_path, err) < 0)
-		fail_msg("%s", err);
-	atomic_store(&hub_stop, 0);
-	assert_int_equal(pthread_create(&r->hub_th, NULL, hub_thread, NULL), 0);
-	if (can_port_open(&r->port, r->ifname, NULL, 0, err) < 0)
-		fail_msg("%s", err);
-	r->port_open = true;
+	hub_up(r);
 	const struct drive_emu_params dp = { .node = 1, .vel_lsb_rad_s = LSB, .heartbeat_ms = 100,
 					     .tpdo_ms = 1 };
 	drive_emu_init(&r->d, &dp, drive_send, r, bus_now_ns());
@@ -210,14 +218,7 @@ void rig_hub_restart(struct rig *r, double gap_s)
 	can_port_close(&r->port);
 	r->port_open = false;
 	run_s(r, gap_s);
-	char err[CAN_PORT_ERR_MAX];
-	if (can_hub_open(&hub, r->hub_path, err) < 0)
-		fail_msg("%s", err);
-	atomic_store(&hub_stop, 0);
-	assert_int_equal(pthread_create(&r->hub_th, NULL, hub_thread, NULL), 0);
-	if (can_port_open(&r->port, r->ifname, NULL, 0, err) < 0)
-		fail_msg("%s", err);
-	r->port_open = true;
+	hub_up(r);
 }
 
 void rig_end(struct rig *r)
