@@ -1,9 +1,11 @@
 /*
  * ctl_delay.c - time-stamped delay line (see ctl_delay.h).
  *
- * The ring keeps exactly the samples that may still be output: the newest
- * one old enough (at the head) and every younger one. Each step pushes one
- * sample and pops those superseded, so a step costs O(1) amortised.
+ * The ring keeps the newest samples, as many as it holds (its capacity
+ * spans the longest delay it was sized for), in time order: a delay made
+ * longer live finds the history it needs. Each step pushes one sample,
+ * dropping the oldest when full, and finds the newest sample old enough by
+ * bisection over the ring: O(log capacity) per step.
  */
 #include <math.h>
 
@@ -58,25 +60,38 @@ double ctl_delay_step(struct ctl_delay *d, int64_t t_ns, double v)
 		d->fill = v;
 		d->have_fill = true;
 	}
-	if (d->n == d->cap) { /* no room: drop the oldest (delay gets short) */
+	int64_t due = t_ns - d->delay_ns;
+	if (d->n == d->cap) {
+		/* full: the oldest goes; when it is still the output (the next is
+		 * not yet old enough), history is lost and the delay gets short */
+		if (d->n < 2 || d->t_ns[(d->head + 1) % d->cap] > due) {
+			d->overruns++;
+			d->dropped = true;
+		}
 		d->head = (d->head + 1) % d->cap;
 		d->n--;
-		d->overruns++;
-		d->dropped = true;
 	}
 	size_t tail = (d->head + d->n) % d->cap;
 	d->t_ns[tail] = t_ns;
 	d->v[tail] = v;
 	d->n++;
 
-	int64_t due = t_ns - d->delay_ns;
-	/* pop the head while the next sample is also old enough */
-	while (d->n >= 2 && d->t_ns[(d->head + 1) % d->cap] <= due) {
-		d->head = (d->head + 1) % d->cap;
-		d->n--;
+	if (d->t_ns[d->head] > due) {
+		/* not yet due: the fill value, unless history was dropped (then
+		 * the oldest sample left, i.e. a shorter delay, never a made-up
+		 * value) */
+		d->out = d->dropped ? d->v[d->head] : d->fill;
+		return d->out;
 	}
-	/* not yet due: the fill value, unless history was dropped (then the
-	 * oldest sample left, i.e. a shorter delay, never a made-up value) */
-	d->out = d->t_ns[d->head] <= due || d->dropped ? d->v[d->head] : d->fill;
+	/* the newest sample old enough: t[lo] <= due, and above hi none is */
+	size_t lo = 0, hi = d->n - 1;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo + 1) / 2;
+		if (d->t_ns[(d->head + mid) % d->cap] <= due)
+			lo = mid;
+		else
+			hi = mid - 1;
+	}
+	d->out = d->v[(d->head + lo) % d->cap];
 	return d->out;
 }

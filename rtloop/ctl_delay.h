@@ -6,7 +6,10 @@
  * With samples every period P the output is therefore late by
  * delay + [0, P): accurate to within one control period, whatever the
  * delay, and still right when a step comes late (the stamps are real times,
- * not step counts).
+ * not step counts). The line keeps as much history as its capacity holds,
+ * so a delay changed live (up to what the capacity was sized for) is
+ * exact from the next step: a longer one reads older samples, never the
+ * fill value, once the line has run that long.
  *
  * Invariants
  *  - No allocation: the caller gives storage of ctl_delay_bytes(capacity)
@@ -46,7 +49,8 @@ size_t ctl_delay_bytes(size_t cap);
 
 /* mem: ctl_delay_bytes(cap) bytes, 8-byte aligned, owned by the caller. */
 void ctl_delay_init(struct ctl_delay *d, size_t cap, void *mem, double delay_s);
-/* Changes the delay (<= what the capacity was sized for); keeps history. */
+/* Changes the delay (<= what the capacity was sized for); keeps history:
+ * the next output is the signal delayed by the new delay. */
 void ctl_delay_set(struct ctl_delay *d, double delay_s);
 /* Forgets the history: the output is `value` until new samples are old enough. */
 void ctl_delay_fill(struct ctl_delay *d, double value);

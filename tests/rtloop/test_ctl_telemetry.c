@@ -1,7 +1,8 @@
 /*
  * test_ctl_telemetry.c - the telemetry emulation against hand-computed
  * sequences: zero-order hold for T (also across a late step), pure delay
- * to within one control period (direct and depth / sound speed), the
+ * to within one control period (direct and depth / sound speed; changed
+ * live, exact from the next step), the
  * quantiser's levels, steps and clipping, the composed down-hole path, the
  * axial path, and reconfiguration limits.
  */
@@ -135,6 +136,29 @@ static void test_delay_uses_time_stamps(void **state)
 	static const double want[] = { 0, 0, 0, 1, 3, 3, 7, 8 }; /* value pushed = t in ms */
 	for (size_t i = 0; i < sizeof t_ms / sizeof t_ms[0]; i++)
 		assert_double_equal(ctl_delay_step(&l.d, t_ms[i] * MS, t_ms[i]), want[i], 0);
+	assert_int_equal(l.d.overruns, 0);
+	free(l.mem);
+}
+
+/* A delay changed live (no fill) is exact from the next step: made longer
+ * it reads the older samples the line kept, never the fill value; made
+ * shorter it skips ahead. */
+static void test_delay_changed_live_reads_history(void **state)
+{
+	(void)state;
+	struct line l;
+	line_init(&l, 0.1, 0.001, 0.01);
+	for (int k = 0; k < 200; k++) /* value pushed = step index */
+		assert_double_equal(ctl_delay_step(&l.d, k * MS, k), k >= 10 ? k - 10.0 : 0.0, 0);
+	ctl_delay_set(&l.d, 0.05);
+	for (int k = 200; k < 300; k++)
+		assert_double_equal(ctl_delay_step(&l.d, k * MS, k), k - 50.0, 0);
+	ctl_delay_set(&l.d, 0.1); /* the longest the line was sized for */
+	for (int k = 300; k < 400; k++)
+		assert_double_equal(ctl_delay_step(&l.d, k * MS, k), k - 100.0, 0);
+	ctl_delay_set(&l.d, 0.02);
+	for (int k = 400; k < 500; k++)
+		assert_double_equal(ctl_delay_step(&l.d, k * MS, k), k - 20.0, 0);
 	assert_int_equal(l.d.overruns, 0);
 	free(l.mem);
 }
@@ -358,6 +382,7 @@ int main(void)
 		cmocka_unit_test(test_delay_hand_sequence),
 		cmocka_unit_test(test_delay_within_one_period),
 		cmocka_unit_test(test_delay_uses_time_stamps),
+		cmocka_unit_test(test_delay_changed_live_reads_history),
 		cmocka_unit_test(test_delay_overrun_is_counted),
 		cmocka_unit_test(test_quant_levels_and_clipping),
 		cmocka_unit_test(test_quant_8bit_steps),
