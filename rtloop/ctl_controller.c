@@ -140,6 +140,13 @@ static void take_inputs(struct ctl_controller *c, const struct ctl_inputs *in)
 	}
 }
 
+bool ctl_downhole_settled(const struct ctl_controller *c)
+{
+	int64_t need = ctl_telemetry_downhole_span_ns(&c->tm) +
+		       2 * (int64_t)llround(c->p.control.period_s * 1e9);
+	return ctl_fresh_chan(c, CTL_CHAN_XBEE) && c->t_ns - c->xbee_unfresh_ns > need;
+}
+
 /* ---- the cycle -------------------------------------------------------- */
 
 static double step_dt(struct ctl_controller *c, int64_t t_ns)
@@ -148,11 +155,14 @@ static double step_dt(struct ctl_controller *c, int64_t t_ns)
 	if (!c->started) {
 		c->started = true;
 		c->t_ns = t_ns;
+		c->xbee_unfresh_ns = t_ns; /* nothing came through before the start */
+		c->dt_raw_s = period;
 		return period;
 	}
 	int64_t t = t_ns > c->t_ns ? t_ns : c->t_ns;
 	double dt = (double)(t - c->t_ns) * 1e-9;
 	c->t_ns = t;
+	c->dt_raw_s = dt;
 	c->stalled = c->p.safety.stall_trip_s > 0 && dt >= c->p.safety.stall_trip_s;
 	return dt > 10 * period ? 10 * period : dt;
 }
@@ -169,7 +179,10 @@ static void mode_law(struct ctl_controller *c, double dt, const struct ctl_dh_ou
 						      : c->omega_sp_rad_s;
 	*omega = ctl_slew(c->omega_cmd_rad_s, c->omega_target_rad_s, cp->omega_ramp_rad_s2 * dt);
 
-	ctl_feedback_fade(&c->fb, m == CTL_MODE_FEEDBACK, cp->feedback_fade_s, dt);
+	/* in feedback mode the correction fades out while the delayed
+	 * down-hole values are not all from a fresh channel, and back in */
+	ctl_feedback_fade(&c->fb, m == CTL_MODE_FEEDBACK && ctl_downhole_settled(c),
+			  cp->feedback_fade_s, dt);
 	double corr = ctl_feedback_step(&c->fb, cp->feedback_k_n_s2_per_rad, cp->feedback_zc_per_s,
 					c->g.omega1_rad_s, dh->omega2_rad_s, dh->domega2_rad_s2);
 
@@ -274,6 +287,8 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 {
 	double dt = step_dt(c, in->t_ns);
 	take_inputs(c, in);
+	if (!ctl_fresh_chan(c, CTL_CHAN_XBEE))
+		c->xbee_unfresh_ns = c->t_ns;
 	bool omega2_new = ctl_fresh_chan(c, CTL_CHAN_XBEE) &&
 			  (!c->have_count || c->g.omega2_count != c->last_count);
 	if (ctl_fresh_chan(c, CTL_CHAN_XBEE)) {
@@ -298,7 +313,9 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 
 	/* 3. estimators, on the sensor's own values */
 	struct ctl_windup_cfg wc = windup_cfg(p);
-	ctl_windup_step(&c->wu, &wc, dt, c->g.omega1_rad_s, c->g.omega2_rad_s, c->g.domega2_rad_s2,
+	/* the estimator integrates over the real elapsed time (the clamp is
+	 * for the laws that command the rig) */
+	ctl_windup_step(&c->wu, &wc, c->dt_raw_s, c->g.omega1_rad_s, c->g.omega2_rad_s, c->g.domega2_rad_s2,
 			c->g.tob_nm, ctl_fresh_chan(c, CTL_CHAN_XBEE) && ctl_fresh_chan(c, CTL_CHAN_SERVO),
 			ctl_fresh_chan(c, CTL_CHAN_LOADCELL));
 	if (omega2_new)
@@ -353,8 +370,12 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 		alarms |= CTL_ALARM_SSS_HIGH;
 	if (dh.clipped)
 		alarms |= CTL_ALARM_QUANT_CLIPPED;
-	if (ctl_telemetry_overruns(&c->tm))
+	uint64_t ov = ctl_telemetry_overruns(&c->tm);
+	if (ov != c->overruns_seen) /* this cycle's: alarms never latch */
 		alarms |= CTL_ALARM_DELAY_OVERRUN;
+	c->overruns_seen = ov;
+	if (c->mode == CTL_MODE_FEEDBACK && !c->sup.latched && !ctl_downhole_settled(c))
+		alarms |= CTL_ALARM_FEEDBACK_HELD;
 	if (c->wu.degraded)
 		alarms |= CTL_ALARM_WINDUP_DEGRADED;
 

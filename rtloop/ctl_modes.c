@@ -58,6 +58,11 @@ struct ctl_verdict ctl_mode_check(const struct ctl_mode_ctx *x, enum ctl_mode to
 		if ((needs[to] & CH(ch)) && x->chan[ch] != CTL_FRESH)
 			return verdict(CTL_REFUSED_CHANNEL,
 				       chan_reason[ch][x->chan[ch] == CTL_DEAD ? 1 : 0]);
+	if (to == CTL_MODE_FEEDBACK && !x->downhole_settled)
+		return verdict(CTL_REFUSED_CHANNEL,
+			       "the down-hole samples are not yet through the telemetry (delay + "
+			       "hold) since the sensor channel became fresh: the law would use "
+			       "values from before it; try again in a moment");
 	if (x->at_lower_limit && to != CTL_MODE_OPEN_LOOP)
 		return verdict(CTL_REFUSED_AT_LIMIT,
 			       "the carriage is at its lower limit: retract it in open-loop first");

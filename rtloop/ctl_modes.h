@@ -29,6 +29,7 @@ struct ctl_mode_ctx {
 	bool tripped;
 	bool sweep_running;
 	bool at_lower_limit;
+	bool downhole_settled;   /* ctl_downhole_settled(): the law's inputs are all real */
 	enum ctl_fresh chan[CTL_CHAN_COUNT];
 };
 

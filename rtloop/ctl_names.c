@@ -98,6 +98,7 @@ static const char *const alarm_names[] = {
 	"windup-contact", "xbee-not-fresh", "servo-not-fresh", "loadcell-not-fresh",
 	"stepper-not-fresh", "feed-saturated", "wob-ref-clamped", "sss-high",
 	"quant-clipped", "delay-overrun", "at-limit", "windup-degraded",
+	"feedback-held",
 };
 
 const char *ctl_mode_name(enum ctl_mode m)

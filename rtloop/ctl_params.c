@@ -178,6 +178,9 @@ static const struct cfg_key keys[] = {
 	   "hung or stopped rtloop): the drivers have stopped the rig on their own by then, so "
 	   "the controller must not drive on; at most the drivers' cmd_stale_s; 0: off"),
 	KD(safety, sss_alarm, "1", "", 0, 1000, "alarm when SSS exceeds this"),
+	KD(safety, tare_max_n, "5", "N", 0, 10000,
+	   "a tare is taken only with the bit off the rock: at the retract-end limit, or with "
+	   "the load cell reading at most this"),
 };
 
 const struct cfg_key *ctl_params_keys(size_t *nkeys)

@@ -117,6 +117,7 @@ struct ctl_safety_params {
 	double stop_ramp_rad_s2;      /* top-drive deceleration after a trip */
 	double sss_window_s;          /* stick-slip severity window */
 	double sss_alarm;             /* SSS alarm threshold */
+	double tare_max_n;            /* a tare off the retract limit only with |WOB| <= this */
 	double stall_trip_s;          /* trip when a cycle comes this late after the last (0: off) */
 };
 

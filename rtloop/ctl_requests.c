@@ -179,6 +179,7 @@ void ctl_handle_request(struct ctl_controller *c, struct ctl_request *r)
 			.tripped = c->sup.latched,
 			.sweep_running = ctl_sweep_running(&c->sweep),
 			.at_lower_limit = ctl_at_lower_limit(c),
+			.downhole_settled = ctl_downhole_settled(c),
 		};
 		memcpy(x.chan, c->chan, sizeof x.chan);
 		struct ctl_verdict v = ctl_mode_check(&x, r->mode);
@@ -221,6 +222,23 @@ void ctl_handle_request(struct ctl_controller *c, struct ctl_request *r)
 			verdict(r, CTL_REFUSED_TRANSITION,
 				"tare needs the rig at rest (mode idle): the load cell's zero is "
 				"taken with nothing on the bit");
+			return;
+		}
+		if (c->feed_cmd_m_s != 0 || c->omega_cmd_rad_s != 0) {
+			verdict(r, CTL_REFUSED_TRANSITION,
+				"tare needs the rig at rest: the feed and the top drive are still "
+				"coming to a stop");
+			return;
+		}
+		if (!ctl_fresh_chan(c, CTL_CHAN_LOADCELL)) {
+			verdict(r, CTL_REFUSED_CHANNEL,
+				"tare needs the load-cell channel fresh (loadcelld running)");
+			return;
+		}
+		if (!ctl_at_upper_limit(c) && fabs(c->g.wob_n) > c->p.safety.tare_max_n) {
+			verdict(r, CTL_REFUSED_RANGE,
+				"the bit may be on the rock (|WOB| above safety.tare_max_n): retract "
+				"it off the rock (open-loop, or to the retract-end limit) first");
 			return;
 		}
 		c->tare_seq++;

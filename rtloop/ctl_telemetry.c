@@ -75,6 +75,11 @@ void ctl_telemetry_axial_fill(struct ctl_telemetry *tm, double ref_n)
 	ctl_delay_fill(&tm->d_axial, ref_n);
 }
 
+int64_t ctl_telemetry_downhole_span_ns(const struct ctl_telemetry *tm)
+{
+	return tm->d_omega2.delay_ns + tm->zoh.period_ns;
+}
+
 uint64_t ctl_telemetry_overruns(const struct ctl_telemetry *tm)
 {
 	return tm->d_omega2.overruns + tm->d_domega2.overruns + tm->d_axial.overruns;

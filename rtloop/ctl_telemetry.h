@@ -50,6 +50,10 @@ size_t ctl_telemetry_bytes(const struct ctl_params *p);
 /* mem: ctl_telemetry_bytes(p) bytes, 8-byte aligned. */
 void ctl_telemetry_init(struct ctl_telemetry *tm, const struct ctl_params *p, void *mem);
 
+/* How long a down-hole sample takes through the path at most: the delay
+ * plus the hold (a sample just missed waits a whole T), ns. */
+int64_t ctl_telemetry_downhole_span_ns(const struct ctl_telemetry *tm);
+
 /* Applies new telemetry parameters without touching memory. Returns false
  * (and changes nothing) when a delay exceeds the lines' capacity. */
 bool ctl_telemetry_configure(struct ctl_telemetry *tm, const struct ctl_params *p);

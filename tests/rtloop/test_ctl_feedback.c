@@ -3,7 +3,9 @@
  * hand cases (K (-domega2) + K zc (omega1 - omega2)), the fade, the WOB
  * reference clamp, and the law inside the controller: the correction added
  * to the set point and clamped, and computed from the emulated (delayed)
- * telemetry, not from the sensor directly.
+ * telemetry, not from the sensor directly, and never from values that did
+ * not come through it from a fresh channel (entry refused, correction held
+ * at 0 with an alarm, until the path's span has passed).
  */
 #include <math.h>
 #include <string.h>
@@ -152,6 +154,70 @@ static void test_law_uses_delayed_telemetry(void **state)
 	ct_rig_free(&r);
 }
 
+/* The law never runs on values that did not come through the telemetry
+ * from a fresh channel: feedback entry is refused until the sensor has
+ * been fresh for the path's span (delay + hold, plus two periods), and in
+ * feedback mode (xbee_loss = alarm, so no trip) a lost sensor fades the
+ * correction out at once, with the feedback-held alarm, and back in only
+ * once the span has passed again. */
+static void test_law_waits_for_real_downhole_values(void **state)
+{
+	(void)state;
+	struct ctl_params p;
+	ct_params_default(&p);
+	p.control.feedback_k_n_s2_per_rad = 2;
+	p.control.feedback_zc_per_s = 3;
+	p.control.feedback_fade_s = 0;
+	p.control.omega_setpoint_rad_s = 10;
+	p.telemetry.delay = CTL_DELAY_DIRECT;
+	p.telemetry.delay_s = 0.2;
+	p.telemetry.hold = true;
+	p.telemetry.hold_period_s = 0.05;
+	p.safety.xbee_loss = CTL_XBEE_LOSS_ALARM;
+	const double span_s = 0.2 + 0.05 + 2 * p.control.period_s;
+	struct ct_rig r;
+	ct_rig_init(&r, &p, 1e-4);
+	g_w2 = 8; /* 2 rad/s under omega1: +2*3*2 = 12 N once the law sees it */
+	g_dw2 = 0;
+	r.downhole = fixed;
+	r.in.chan[CTL_CHAN_XBEE] = CTL_STALE;
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_WOB), CTL_OK);
+	ct_rig_run(&r, 1);
+	r.in.chan[CTL_CHAN_XBEE] = CTL_FRESH;
+	double t_fresh = ct_rig_time_s(&r);
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_REFUSED_CHANNEL);
+	while (ct_rig_time_s(&r) - t_fresh < span_s - 0.01)
+		ct_rig_step(&r);
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_REFUSED_CHANNEL);
+	ct_rig_run(&r, 0.02);
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_OK);
+	ct_rig_run(&r, 0.01);
+	assert_double_equal(r.out.wob_corr_n, 12, 1e-9);
+	assert_false(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
+	/* the sensor lost: faded out (fade 0: at once), held, no trip */
+	r.in.chan[CTL_CHAN_XBEE] = CTL_STALE;
+	ct_rig_step(&r);
+	double t_lost = ct_rig_time_s(&r);
+	assert_int_equal(r.out.mode, CTL_MODE_FEEDBACK);
+	assert_double_equal(r.out.wob_corr_n, 0, 0);
+	assert_true(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
+	ct_rig_run(&r, 0.5);
+	assert_double_equal(r.out.wob_corr_n, 0, 0);
+	/* back: held for the span, then the correction again */
+	r.in.chan[CTL_CHAN_XBEE] = CTL_FRESH;
+	t_fresh = ct_rig_time_s(&r);
+	while (ct_rig_time_s(&r) - t_fresh < span_s - 0.01) {
+		ct_rig_step(&r);
+		assert_double_equal(r.out.wob_corr_n, 0, 0);
+		assert_true(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
+	}
+	ct_rig_run(&r, 0.02);
+	assert_double_equal(r.out.wob_corr_n, 12, 1e-9);
+	assert_false(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
+	assert_true(t_fresh > t_lost);
+	ct_rig_free(&r);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -159,6 +225,7 @@ int main(void)
 		cmocka_unit_test(test_fade_and_clamp),
 		cmocka_unit_test(test_law_in_controller),
 		cmocka_unit_test(test_law_uses_delayed_telemetry),
+		cmocka_unit_test(test_law_waits_for_real_downhole_values),
 	};
 	tu_filter_from_env();
 	return cmocka_run_group_tests(tests, NULL, NULL);

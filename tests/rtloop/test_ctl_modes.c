@@ -1,6 +1,7 @@
 /*
  * test_ctl_modes.c - mode transitions: the rules and their reasons (pure
  * and through the controller), set point requests refused with reasons,
+ * tare only at rest with the bit off the rock,
  * and bumpless transfers on a test rig: no jump of the feed command at any
  * switch (the acceleration limit is lifted so it cannot hide one), the PI
  * continuing the feed, the set point ramp starting at the measured WOB, the
@@ -16,6 +17,7 @@
 static struct ctl_mode_ctx ctx(enum ctl_mode from)
 {
 	return (struct ctl_mode_ctx){ .from = from,
+				      .downhole_settled = true,
 				      .chan = { CTL_FRESH, CTL_FRESH, CTL_FRESH, CTL_FRESH } };
 }
 
@@ -69,6 +71,12 @@ static void test_rules(void **state)
 	expect(x, CTL_MODE_WOB, CTL_OK, NULL); /* wob does not need the down-hole sensor */
 	x.from = CTL_MODE_WOB;
 	expect(x, CTL_MODE_FEEDBACK, CTL_REFUSED_CHANNEL, "xbee");
+	/* fresh, but its samples not yet through the telemetry: the law would
+	 * use the values from before */
+	x = ctx(CTL_MODE_WOB);
+	x.downhole_settled = false;
+	expect(x, CTL_MODE_FEEDBACK, CTL_REFUSED_CHANNEL, "not yet through the telemetry");
+	expect(x, CTL_MODE_WOB, CTL_OK, NULL);
 	x = ctx(CTL_MODE_IDLE);
 	x.chan[CTL_CHAN_LOADCELL] = CTL_STALE;
 	expect(x, CTL_MODE_WOB, CTL_REFUSED_CHANNEL, "load-cell");
@@ -261,10 +269,58 @@ static void test_wob_entry_off_bottom(void **state)
 	ct_rig_free(&r);
 }
 
+static enum ctl_refusal tare(struct ct_rig *r)
+{
+	return ct_rig_request(r, (struct ctl_request){ .kind = CTL_REQ_TARE });
+}
+
+/* Tare zeroes the load cell, so only with nothing on the bit: in idle, at
+ * rest, the load cell fresh, and the bit off the rock (the load cell
+ * reading at most safety.tare_max_n, or the carriage at the retract-end
+ * limit, where any reading is the zero's drift). */
+static void test_tare_only_off_the_rock(void **state)
+{
+	(void)state;
+	struct ctl_params p;
+	ct_params_default(&p);
+	assert_double_equal(p.safety.tare_max_n, 5, 0);
+	struct ct_rig r;
+	ct_rig_init(&r, &p, 1e-3);
+	ct_rig_step(&r);
+	assert_int_equal(tare(&r), CTL_OK);
+	/* resting on the rock at 50 N: refused, unless at the retract end */
+	r.frozen_wob = true;
+	r.wob_frozen_n = 50;
+	ct_rig_step(&r);
+	assert_int_equal(tare(&r), CTL_REFUSED_RANGE);
+	r.in.limit_upper = true;
+	assert_int_equal(tare(&r), CTL_OK);
+	r.in.limit_upper = false;
+	r.wob_frozen_n = -4; /* within the bound either side */
+	assert_int_equal(tare(&r), CTL_OK);
+	/* the load cell not fresh */
+	r.in.chan[CTL_CHAN_LOADCELL] = CTL_STALE;
+	assert_int_equal(tare(&r), CTL_REFUSED_CHANNEL);
+	r.in.chan[CTL_CHAN_LOADCELL] = CTL_FRESH;
+	/* not in idle, then in idle but not yet at rest */
+	r.frozen_wob = false;
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_OPEN_LOOP), CTL_OK);
+	ct_rig_run(&r, 1);
+	assert_int_equal(tare(&r), CTL_REFUSED_TRANSITION);
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_IDLE), CTL_OK);
+	assert_true(r.out.omega_cmd_rad_s > 0);
+	assert_int_equal(tare(&r), CTL_REFUSED_TRANSITION);
+	ct_rig_run(&r, 30);
+	assert_double_equal(r.out.omega_cmd_rad_s, 0, 0);
+	assert_int_equal(tare(&r), CTL_OK);
+	ct_rig_free(&r);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_rules),
+		cmocka_unit_test(test_tare_only_off_the_rock),
 		cmocka_unit_test(test_refusals_through_controller),
 		cmocka_unit_test(test_bumpless_transfers),
 		cmocka_unit_test(test_wob_entry_off_bottom),
