@@ -56,6 +56,26 @@ static uint32_t chan_bits(enum ctl_chan ch)
 	return B(ctl_cause_dead(ch)) | B(ctl_cause_stale(ch));
 }
 
+/* The conditions that keep cause c from being known to be gone: its own,
+ * for a channel's loss the channel's other loss too (stale -> dead is not
+ * back), and for a value judged on a channel that channel's loss (the
+ * value cannot be judged). */
+static uint32_t cause_bits(enum ctl_cause c)
+{
+	uint32_t b = B(c);
+	if (c >= CTL_CAUSE_DEAD_XBEE && c <= CTL_CAUSE_DEAD_STEPPER)
+		b |= chan_bits((enum ctl_chan)(c - CTL_CAUSE_DEAD_XBEE));
+	else if (c >= CTL_CAUSE_STALE_XBEE && c <= CTL_CAUSE_STALE_STEPPER)
+		b |= chan_bits((enum ctl_chan)(c - CTL_CAUSE_STALE_XBEE));
+	else if (c == CTL_CAUSE_WOB || c == CTL_CAUSE_TOB)
+		b |= chan_bits(CTL_CHAN_LOADCELL);
+	else if (c == CTL_CAUSE_TOP_SPEED)
+		b |= chan_bits(CTL_CHAN_SERVO);
+	else if (c == CTL_CAUSE_LIMIT_LOWER || c == CTL_CAUSE_LIMIT_UPPER || c == CTL_CAUSE_TRAVEL)
+		b |= chan_bits(CTL_CHAN_STEPPER);
+	return b;
+}
+
 uint32_t ctl_supervisor_gate(const struct ctl_safety_params *p, enum ctl_mode mode)
 {
 	uint32_t g = B(CTL_CAUSE_ESTOP) | B(CTL_CAUSE_LIMIT_LOWER) | B(CTL_CAUSE_LIMIT_UPPER) |
@@ -149,7 +169,7 @@ enum ctl_refusal ctl_supervisor_reset(struct ctl_supervisor *s, const struct ctl
 		*reason = "the trip sequence (back-off, top-drive stop) is still running";
 		return CTL_REFUSED_SEQUENCE;
 	}
-	uint32_t in_way = s->raw & (B(s->cause) | ctl_supervisor_gate(p, CTL_MODE_IDLE));
+	uint32_t in_way = s->raw & (cause_bits(s->cause) | ctl_supervisor_gate(p, CTL_MODE_IDLE));
 	if (in_way) {
 		*persisting = ctl_supervisor_first(in_way);
 		*reason = ctl_cause_text(*persisting);

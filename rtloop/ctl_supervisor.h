@@ -26,8 +26,10 @@
  *  - Latched until ctl_supervisor_reset() succeeds; the cause recorded is
  *    the highest-priority gated condition of the tripping cycle.
  *  - Reset is refused while the trip sequence runs, while the latched
- *    cause's condition is present (mode-independent), or while any condition
- *    that trips in idle is present (reset would re-trip at once).
+ *    cause's condition is present or cannot be judged (mode-independent:
+ *    a lost channel stale or dead, the channel a value cause is judged on
+ *    not fresh), or while any condition that trips in idle is present
+ *    (reset would re-trip at once).
  *  - Every trip is recorded (cause, all conditions, time, values) in a ring
  *    of CTL_TRIP_LOG records; each trip needs a reset, so the ring only
  *    overflows after CTL_TRIP_LOG reset cycles nobody read.

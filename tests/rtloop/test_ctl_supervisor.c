@@ -299,6 +299,60 @@ static void test_reset_rules(void **state)
 	assert_int_equal(s.cause, CTL_CAUSE_NONE);
 }
 
+/* A cause is only gone when it is known to be: a lost channel that went
+ * from stale to dead is still lost, and a value (WOB, TOB, top speed)
+ * judged on a channel that is not fresh cannot be judged gone. */
+static void test_reset_needs_the_cause_known_gone(void **state)
+{
+	(void)state;
+	struct ctl_supervisor s;
+	ctl_supervisor_init(&s);
+	enum ctl_cause pers;
+	const char *why;
+	uint32_t alarms = 0;
+	struct ctl_sup_in in = nominal();
+	in.chan[CTL_CHAN_LOADCELL] = CTL_STALE;
+	assert_true(ctl_supervisor_step(&s, &P.safety, &in, &alarms));
+	assert_int_equal(s.cause, CTL_CAUSE_STALE_LOADCELL);
+	in.mode = CTL_MODE_IDLE;
+	in.chan[CTL_CHAN_LOADCELL] = CTL_DEAD; /* worse, not back */
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why),
+			 CTL_REFUSED_PERSISTS);
+	assert_int_equal(pers, CTL_CAUSE_DEAD_LOADCELL);
+	in.chan[CTL_CHAN_LOADCELL] = CTL_FRESH;
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why), CTL_OK);
+
+	/* over-WOB trip, then the load cell goes stale: the WOB is unknown */
+	in = nominal();
+	in.wob_n = 500;
+	assert_true(ctl_supervisor_step(&s, &P.safety, &in, &alarms));
+	assert_int_equal(s.cause, CTL_CAUSE_WOB);
+	in.mode = CTL_MODE_IDLE;
+	in.chan[CTL_CHAN_LOADCELL] = CTL_STALE;
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why),
+			 CTL_REFUSED_PERSISTS);
+	assert_int_equal(pers, CTL_CAUSE_STALE_LOADCELL);
+	in.chan[CTL_CHAN_LOADCELL] = CTL_FRESH;
+	in.wob_n = 50;
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why), CTL_OK);
+
+	/* over-speed trip, servo then dead: refused until it is back */
+	in = nominal();
+	in.omega1_rad_s = 1e3;
+	assert_true(ctl_supervisor_step(&s, &P.safety, &in, &alarms));
+	assert_int_equal(s.cause, CTL_CAUSE_TOP_SPEED);
+	in.mode = CTL_MODE_IDLE;
+	in.chan[CTL_CHAN_SERVO] = CTL_DEAD;
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why),
+			 CTL_REFUSED_PERSISTS);
+	assert_int_equal(pers, CTL_CAUSE_DEAD_SERVO);
+}
+
 /* End stop: contacts counted on entering, hysteresis against chatter;
  * alarm while in contact; no trip unless windup_trip. */
 static void test_windup_contacts_counted(void **state)
@@ -364,6 +418,7 @@ int main(void)
 		cmocka_unit_test(test_limits_are_directional),
 		cmocka_unit_test(test_priority),
 		cmocka_unit_test(test_reset_rules),
+		cmocka_unit_test(test_reset_needs_the_cause_known_gone),
 		cmocka_unit_test(test_windup_contacts_counted),
 		cmocka_unit_test(test_trip_log_ring),
 	};
