@@ -28,6 +28,10 @@
  *    acceleration-limited in every mode, including the trip sequence.
  *  - A channel not fresh (or carrying non-finite values) is never used:
  *    the last good values are kept and its loss is judged by the supervisor.
+ *    The feedback law waits, beyond that, until the down-hole values the
+ *    telemetry delivers (delayed and held) all come from a fresh sensor:
+ *    entry is refused before, the correction held at 0 (alarm
+ *    feedback-held) in feedback mode.
  *  - The time step used by the laws is the measured time between steps,
  *    clamped to [0, 10 periods] (a stalled loop never produces a jump).
  *

@@ -6,12 +6,18 @@
  * with omega1 constant and the sensor sending domega2, evaluated as
  *   dF1 = K (-domega2,meas) + K zc (omega1 - omega2,meas)
  * so a held telemetry signal is never differentiated. K in N s^2/rad, zc in
- * 1/s, speeds in rad/s, domega2 in rad/s^2, dF1 in N.
+ * 1/s, speeds in rad/s, domega2 in rad/s^2, dF1 in N. omega1 is taken as
+ * constant, as in the paper's design: while the top speed ramps to a new
+ * set point (at most control.omega_ramp_rad_s2) the K domega1 term is
+ * left out, and a live change of K or zc at full fade steps the reference
+ * by the change of dF1 (the WOB PI and its rate limits smooth the feed).
  *
  * Invariants
  *  - The correction applied is alpha dF1, alpha in [0, 1] ramped at
- *    1/fade_s toward 1 in feedback mode and toward 0 otherwise: entering or
- *    leaving feedback never steps the WOB reference.
+ *    1/fade_s toward 1 in feedback mode and toward 0 otherwise (and while
+ *    the delayed down-hole values are not all from a fresh sensor, see
+ *    ctl_downhole_settled()): entering or leaving feedback never steps the
+ *    WOB reference.
  *  - The WOB reference (set point + correction) is clamped to
  *    [wob_min, wob_max]; the clamp is reported.
  *  - No sign is assumed: K may be negative (with delays the useful sign can
