@@ -155,10 +155,11 @@ static double step_dt(struct ctl_controller *c, int64_t t_ns)
 	if (!c->started) {
 		c->started = true;
 		c->t_ns = t_ns;
-		c->xbee_unfresh_ns = t_ns; /* nothing came through before the start */
+		c->first_step = true;
 		c->dt_raw_s = period;
 		return period;
 	}
+	c->first_step = false;
 	int64_t t = t_ns > c->t_ns ? t_ns : c->t_ns;
 	double dt = (double)(t - c->t_ns) * 1e-9;
 	c->t_ns = t;
@@ -289,6 +290,10 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 	take_inputs(c, in);
 	if (!ctl_fresh_chan(c, CTL_CHAN_XBEE))
 		c->xbee_unfresh_ns = c->t_ns;
+	else if (c->first_step) /* fresh from the start: the lines' fill (this
+				 * first sample, ctl_delay.h) stands for the history */
+		c->xbee_unfresh_ns = c->t_ns - ctl_telemetry_downhole_span_ns(&c->tm) -
+				     2 * (int64_t)llround(c->p.control.period_s * 1e9) - 1;
 	bool omega2_new = ctl_fresh_chan(c, CTL_CHAN_XBEE) &&
 			  (!c->have_count || c->g.omega2_count != c->last_count);
 	if (ctl_fresh_chan(c, CTL_CHAN_XBEE)) {

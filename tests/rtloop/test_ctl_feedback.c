@@ -156,7 +156,8 @@ static void test_law_uses_delayed_telemetry(void **state)
 
 /* The law never runs on values that did not come through the telemetry
  * from a fresh channel: feedback entry is refused until the sensor has
- * been fresh for the path's span (delay + hold, plus two periods), and in
+ * been fresh for the path's span (delay + hold, plus two periods; from the
+ * first step it counts as fresh before it), and in
  * feedback mode (xbee_loss = alarm, so no trip) a lost sensor fades the
  * correction out at once, with the feedback-held alarm, and back in only
  * once the span has passed again. */
@@ -176,6 +177,14 @@ static void test_law_waits_for_real_downhole_values(void **state)
 	p.safety.xbee_loss = CTL_XBEE_LOSS_ALARM;
 	const double span_s = 0.2 + 0.05 + 2 * p.control.period_s;
 	struct ct_rig r;
+	/* fresh from the first step: the lines' fill is the first sample (the
+	 * signal taken as constant before the start), feedback may follow wob */
+	ct_rig_init(&r, &p, 1e-4);
+	r.downhole = fixed;
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_WOB), CTL_OK);
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_OK);
+	ct_rig_free(&r);
+	/* not fresh at the start: refused until the span has passed */
 	ct_rig_init(&r, &p, 1e-4);
 	g_w2 = 8; /* 2 rad/s under omega1: +2*3*2 = 12 N once the law sees it */
 	g_dw2 = 0;
