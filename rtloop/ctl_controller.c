@@ -142,9 +142,7 @@ static void take_inputs(struct ctl_controller *c, const struct ctl_inputs *in)
 
 bool ctl_downhole_settled(const struct ctl_controller *c)
 {
-	int64_t need = ctl_telemetry_downhole_span_ns(&c->tm) +
-		       2 * (int64_t)llround(c->p.control.period_s * 1e9);
-	return ctl_fresh_chan(c, CTL_CHAN_XBEE) && c->t_ns - c->xbee_unfresh_ns > need;
+	return ctl_fresh_chan(c, CTL_CHAN_XBEE) && c->dh_valid;
 }
 
 /* ---- the cycle -------------------------------------------------------- */
@@ -155,11 +153,9 @@ static double step_dt(struct ctl_controller *c, int64_t t_ns)
 	if (!c->started) {
 		c->started = true;
 		c->t_ns = t_ns;
-		c->first_step = true;
 		c->dt_raw_s = period;
 		return period;
 	}
-	c->first_step = false;
 	int64_t t = t_ns > c->t_ns ? t_ns : c->t_ns;
 	double dt = (double)(t - c->t_ns) * 1e-9;
 	c->t_ns = t;
@@ -184,7 +180,10 @@ static void mode_law(struct ctl_controller *c, double dt, const struct ctl_dh_ou
 	 * down-hole values are not all from a fresh channel, and back in */
 	ctl_feedback_fade(&c->fb, m == CTL_MODE_FEEDBACK && ctl_downhole_settled(c),
 			  cp->feedback_fade_s, dt);
-	double corr = ctl_feedback_step(&c->fb, cp->feedback_k_n_s2_per_rad, cp->feedback_zc_per_s,
+	/* values not settled (frozen across an outage, or from before the
+	 * start) never enter the law: its last good output fades instead */
+	double corr = ctl_feedback_step(&c->fb, ctl_downhole_settled(c),
+					cp->feedback_k_n_s2_per_rad, cp->feedback_zc_per_s,
 					c->g.omega1_rad_s, dh->omega2_rad_s, dh->domega2_rad_s2);
 
 	if (ctl_wob_axial(c, m)) {
@@ -288,12 +287,6 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 {
 	double dt = step_dt(c, in->t_ns);
 	take_inputs(c, in);
-	if (!ctl_fresh_chan(c, CTL_CHAN_XBEE))
-		c->xbee_unfresh_ns = c->t_ns;
-	else if (c->first_step) /* fresh from the start: the lines' fill (this
-				 * first sample, ctl_delay.h) stands for the history */
-		c->xbee_unfresh_ns = c->t_ns - ctl_telemetry_downhole_span_ns(&c->tm) -
-				     2 * (int64_t)llround(c->p.control.period_s * 1e9) - 1;
 	bool omega2_new = ctl_fresh_chan(c, CTL_CHAN_XBEE) &&
 			  (!c->have_count || c->g.omega2_count != c->last_count);
 	if (ctl_fresh_chan(c, CTL_CHAN_XBEE)) {
@@ -312,9 +305,11 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 		.omega2_rad_s = c->g.omega2_rad_s,
 		.domega2_rad_s2 = c->g.domega2_rad_s2,
 		.count = c->g.omega2_count,
+		.valid = ctl_fresh_chan(c, CTL_CHAN_XBEE),
 	};
 	struct ctl_dh_out dh;
 	ctl_telemetry_downhole(&c->tm, c->t_ns, &sample, &dh);
+	c->dh_valid = dh.valid;
 
 	/* 3. estimators, on the sensor's own values */
 	struct ctl_windup_cfg wc = windup_cfg(p);

@@ -30,8 +30,9 @@
  *    the last good values are kept and its loss is judged by the supervisor.
  *    The feedback law waits, beyond that, until the down-hole values the
  *    telemetry delivers (delayed and held) all come from a fresh sensor:
- *    entry is refused before, the correction held at 0 (alarm
- *    feedback-held) in feedback mode.
+ *    entry is refused before (the refusal is channel-not-fresh: the
+ *    sensor's values are not yet fresh at the law), and in feedback mode
+ *    the last law value fades out (alarm feedback-held) until they are.
  *  - The time step used by the laws is the measured time between steps,
  *    clamped to [0, 10 periods] (a stalled loop never produces a jump).
  *

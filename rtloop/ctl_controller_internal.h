@@ -53,7 +53,7 @@ struct ctl_controller {
 	enum ctl_fresh chan[CTL_CHAN_COUNT]; /* effective freshness this cycle */
 	bool have_count;
 	uint32_t last_count;
-	int64_t xbee_unfresh_ns;     /* the last step the xbee channel was not fresh */
+	bool dh_valid;               /* the last telemetry step's values are all real (dh.valid) */
 	uint64_t overruns_seen;      /* delay-line overruns counted up to the last cycle */
 	bool estop_now;
 	uint32_t tare_seq;           /* tare requests accepted (cmd.tare_seq) */
@@ -61,7 +61,6 @@ struct ctl_controller {
 	bool started;
 	bool stalled;                /* this step came safety.stall_trip_s or more after the last */
 	double dt_raw_s;             /* this step's measured time since the last, unclamped */
-	bool first_step;             /* this is the controller's first step */
 	int64_t t_ns; /* this cycle (never decreasing) */
 };
 
@@ -77,12 +76,13 @@ bool ctl_wob_axial(const struct ctl_controller *c, enum ctl_mode m);
 /* Carriage at its lower (feed-end) / upper (retract-end) limit. */
 bool ctl_at_lower_limit(const struct ctl_controller *c);
 bool ctl_at_upper_limit(const struct ctl_controller *c);
-/* Every down-hole value the telemetry delivers now comes from samples taken
- * while the xbee channel was fresh: fresh for longer than the path's span
- * (delay + hold) plus two periods, or fresh since the first step (the
- * delay lines then hold the first sample as the history before it).
- * Conservative: false as soon as the channel is not fresh, though samples
- * still in the line are good. */
+/* The down-hole values the telemetry delivers come from a sample taken
+ * while the xbee channel was fresh (a validity flag carried through the
+ * same hold and delay, so exact across live changes of either and late
+ * cycles; a channel fresh at the first step makes the lines' fill valid:
+ * the first sample stands for the history before it), and the channel is
+ * fresh now. Conservative: false as soon as the channel is not fresh,
+ * though samples still in the line are good. */
 bool ctl_downhole_settled(const struct ctl_controller *c);
 /* Handles one request at the cycle boundary; writes its verdict. */
 void ctl_handle_request(struct ctl_controller *c, struct ctl_request *r);

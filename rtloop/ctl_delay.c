@@ -61,15 +61,10 @@ double ctl_delay_step(struct ctl_delay *d, int64_t t_ns, double v)
 		d->have_fill = true;
 	}
 	int64_t due = t_ns - d->delay_ns;
-	if (d->n == d->cap) {
-		/* full: the oldest goes; when it is still the output (the next is
-		 * not yet old enough), history is lost and the delay gets short */
-		if (d->n < 2 || d->t_ns[(d->head + 1) % d->cap] > due) {
-			d->overruns++;
-			d->dropped = true;
-		}
+	if (d->n == d->cap) { /* full: the oldest goes, history is shorter */
 		d->head = (d->head + 1) % d->cap;
 		d->n--;
+		d->dropped = true;
 	}
 	size_t tail = (d->head + d->n) % d->cap;
 	d->t_ns[tail] = t_ns;
@@ -77,9 +72,11 @@ double ctl_delay_step(struct ctl_delay *d, int64_t t_ns, double v)
 	d->n++;
 
 	if (d->t_ns[d->head] > due) {
-		/* not yet due: the fill value, unless history was dropped (then
-		 * the oldest sample left, i.e. a shorter delay, never a made-up
-		 * value) */
+		/* nothing old enough: the fill value (the signal before the line
+		 * started), unless history was dropped: then the oldest sample
+		 * kept, a shorter delay (counted), never the ancient fill */
+		if (d->dropped)
+			d->overruns++;
 		d->out = d->dropped ? d->v[d->head] : d->fill;
 		return d->out;
 	}

@@ -17,9 +17,11 @@
  *  - Before the line holds a sample old enough, the output is the fill
  *    value (ctl_delay_fill(), or else the first sample pushed): the signal
  *    is taken as constant before the line started.
- *  - If pushes outrun the capacity (steps faster than the period it was
- *    sized for), the oldest sample is dropped and counted in `overruns`:
- *    the delay is then short by at most the dropped time, never long.
+ *  - A full ring drops its oldest sample. When the output would need a
+ *    dropped one (steps faster than the period the line was sized for, or
+ *    a delay longer than it holds), it is the oldest sample kept, and the
+ *    step is counted in `overruns`: the delay is then short by at most the
+ *    dropped time, never long.
  */
 #ifndef RTRIG_RTLOOP_CTL_DELAY_H
 #define RTRIG_RTLOOP_CTL_DELAY_H
@@ -37,9 +39,9 @@ struct ctl_delay {
 	double *v;        /* [cap] values */
 	double fill;      /* output until a sample is old enough */
 	bool have_fill;
-	bool dropped;     /* history lost since the last fill */
+	bool dropped;     /* a sample dropped since the last fill (the ring was full) */
 	double out;       /* last output */
-	uint64_t overruns; /* samples dropped for lack of room */
+	uint64_t overruns; /* steps whose output needed a dropped sample (delay short) */
 };
 
 /* Slots needed for delays up to max_delay_s with one push per period_s. */

@@ -30,12 +30,13 @@ void ctl_feedback_fade(struct ctl_feedback *fb, bool on, double fade_s, double d
 		fb->alpha = ctl_clamp(ctl_slew(fb->alpha, target, dt_s / fade_s), 0.0, 1.0);
 }
 
-double ctl_feedback_step(struct ctl_feedback *fb, double k_n_s2_per_rad, double zc_per_s,
-			 double omega1_rad_s, double omega2_meas_rad_s,
+double ctl_feedback_step(struct ctl_feedback *fb, bool settled, double k_n_s2_per_rad,
+			 double zc_per_s, double omega1_rad_s, double omega2_meas_rad_s,
 			 double domega2_meas_rad_s2)
 {
-	fb->raw_n = ctl_feedback_law(k_n_s2_per_rad, zc_per_s, omega1_rad_s, omega2_meas_rad_s,
-				     domega2_meas_rad_s2);
+	if (settled) /* else the last law value fades: nothing frozen enters the law */
+		fb->raw_n = ctl_feedback_law(k_n_s2_per_rad, zc_per_s, omega1_rad_s,
+					     omega2_meas_rad_s, domega2_meas_rad_s2);
 	fb->corr_n = fb->alpha * fb->raw_n;
 	return fb->corr_n;
 }

@@ -43,9 +43,11 @@ void ctl_feedback_init(struct ctl_feedback *fb);
 /* Moves alpha one step toward 1 (on) or 0 (off); fade_s = 0 switches at once. */
 void ctl_feedback_fade(struct ctl_feedback *fb, bool on, double fade_s, double dt_s);
 
-/* Evaluates the law and returns the faded correction alpha dF1 (N). */
-double ctl_feedback_step(struct ctl_feedback *fb, double k_n_s2_per_rad, double zc_per_s,
-			 double omega1_rad_s, double omega2_meas_rad_s,
+/* Evaluates the law (settled: the down-hole values are real; otherwise the
+ * last law value is kept, never one of frozen values) and returns the
+ * faded correction alpha dF1 (N). */
+double ctl_feedback_step(struct ctl_feedback *fb, bool settled, double k_n_s2_per_rad,
+			 double zc_per_s, double omega1_rad_s, double omega2_meas_rad_s,
 			 double domega2_meas_rad_s2);
 
 /* Set point plus correction, clamped to [wob_min_n, wob_max_n]. *clamped

@@ -238,7 +238,9 @@ void ctl_handle_request(struct ctl_controller *c, struct ctl_request *r)
 		if (!ctl_at_upper_limit(c) && fabs(c->g.wob_n) > c->p.safety.tare_max_n) {
 			verdict(r, CTL_REFUSED_RANGE,
 				"the bit may be on the rock (|WOB| above safety.tare_max_n): retract "
-				"it off the rock (open-loop, or to the retract-end limit) first");
+				"it off the rock (open-loop, or to the retract-end limit) first; a "
+				"zero drifted that far while a trip is latched: SIGUSR1 to loadcelld "
+				"(systemctl kill -s USR1 rtrig-loadcelld@INSTANCE) tares it");
 			return;
 		}
 		c->tare_seq++;

@@ -14,7 +14,7 @@ static double cap_delay(const struct ctl_params *p)
 
 size_t ctl_telemetry_bytes(const struct ctl_params *p)
 {
-	return 3 * ctl_delay_bytes(ctl_delay_capacity(cap_delay(p), p->control.period_s));
+	return 4 * ctl_delay_bytes(ctl_delay_capacity(cap_delay(p), p->control.period_s));
 }
 
 void ctl_telemetry_init(struct ctl_telemetry *tm, const struct ctl_params *p, void *mem)
@@ -26,6 +26,7 @@ void ctl_telemetry_init(struct ctl_telemetry *tm, const struct ctl_params *p, vo
 	ctl_delay_init(&tm->d_omega2, tm->cap, m, 0);
 	ctl_delay_init(&tm->d_domega2, tm->cap, m + one, 0);
 	ctl_delay_init(&tm->d_axial, tm->cap, m + 2 * one, 0);
+	ctl_delay_init(&tm->d_valid, tm->cap, m + 3 * one, 0);
 	ctl_zoh_init(&tm->zoh, 0);
 	(void)ctl_telemetry_configure(tm, p);
 }
@@ -49,6 +50,7 @@ bool ctl_telemetry_configure(struct ctl_telemetry *tm, const struct ctl_params *
 		       t->domega2_max_rad_s2);
 	ctl_delay_set(&tm->d_omega2, td);
 	ctl_delay_set(&tm->d_domega2, td);
+	ctl_delay_set(&tm->d_valid, td);
 	ctl_delay_set(&tm->d_axial, ta);
 	return true;
 }
@@ -63,6 +65,7 @@ void ctl_telemetry_downhole(struct ctl_telemetry *tm, int64_t t_ns, const struct
 	out->clipped = clipped;
 	out->omega2_rad_s = ctl_delay_step(&tm->d_omega2, t_ns, w);
 	out->domega2_rad_s2 = ctl_delay_step(&tm->d_domega2, t_ns, dw);
+	out->valid = ctl_delay_step(&tm->d_valid, t_ns, out->held.valid ? 1.0 : 0.0) > 0.5;
 }
 
 double ctl_telemetry_axial(struct ctl_telemetry *tm, int64_t t_ns, double ref_n)
@@ -73,11 +76,6 @@ double ctl_telemetry_axial(struct ctl_telemetry *tm, int64_t t_ns, double ref_n)
 void ctl_telemetry_axial_fill(struct ctl_telemetry *tm, double ref_n)
 {
 	ctl_delay_fill(&tm->d_axial, ref_n);
-}
-
-int64_t ctl_telemetry_downhole_span_ns(const struct ctl_telemetry *tm)
-{
-	return tm->d_omega2.delay_ns + tm->zoh.period_ns;
 }
 
 uint64_t ctl_telemetry_overruns(const struct ctl_telemetry *tm)

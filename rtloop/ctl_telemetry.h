@@ -31,6 +31,7 @@ struct ctl_telemetry {
 	struct ctl_zoh zoh;
 	struct ctl_quant q_omega2, q_domega2;
 	struct ctl_delay d_omega2, d_domega2, d_axial;
+	struct ctl_delay d_valid; /* the held sample's `valid`, as 0/1, beside the values */
 	size_t cap;          /* slots of each delay line */
 	double cap_delay_s;  /* longest delay the lines can hold */
 };
@@ -41,6 +42,8 @@ struct ctl_dh_out {
 	double domega2_rad_s2;
 	struct ctl_dh_sample held; /* held sample (before quantisation and delay) */
 	bool latched;          /* the hold took a new sample this step */
+	bool valid;            /* the delayed values come from a sample taken while the
+				* channel was fresh (exact: the same hold and delay) */
 	bool clipped;          /* a quantiser clipped this step */
 };
 
@@ -49,10 +52,6 @@ size_t ctl_telemetry_bytes(const struct ctl_params *p);
 
 /* mem: ctl_telemetry_bytes(p) bytes, 8-byte aligned. */
 void ctl_telemetry_init(struct ctl_telemetry *tm, const struct ctl_params *p, void *mem);
-
-/* How long a down-hole sample takes through the path at most: the delay
- * plus the hold (a sample just missed waits a whole T), ns. */
-int64_t ctl_telemetry_downhole_span_ns(const struct ctl_telemetry *tm);
 
 /* Applies new telemetry parameters without touching memory. Returns false
  * (and changes nothing) when a delay exceeds the lines' capacity. */

@@ -91,9 +91,9 @@ enum {
 	CTL_ALARM_DELAY_OVERRUN = 1u << 9,   /* a delay line lost history: delay too short */
 	CTL_ALARM_AT_LIMIT = 1u << 10,       /* a limit switch or travel limit is active */
 	CTL_ALARM_WINDUP_DEGRADED = 1u << 11, /* windup estimated without omega2 or TOB */
-	CTL_ALARM_FEEDBACK_HELD = 1u << 12    /* feedback mode, correction faded out: the
-					       * delayed down-hole samples are not all from
-					       * a fresh channel */
+	CTL_ALARM_FEEDBACK_HELD = 1u << 12    /* feedback mode, the last law value fading
+					       * out: the delayed down-hole values are not
+					       * from a fresh channel */
 };
 #define CTL_ALARM_NOTFRESH(ch) (CTL_ALARM_NOTFRESH_XBEE << (ch))
 

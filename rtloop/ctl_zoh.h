@@ -22,6 +22,7 @@ struct ctl_dh_sample {
 	double omega2_rad_s;   /* bit speed */
 	double domega2_rad_s2; /* bit acceleration */
 	uint32_t count;        /* the sensor's sample counter */
+	bool valid;            /* taken while the sensor's channel was fresh */
 };
 
 struct ctl_zoh {

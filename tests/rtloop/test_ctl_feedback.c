@@ -4,8 +4,8 @@
  * reference clamp, and the law inside the controller: the correction added
  * to the set point and clamped, and computed from the emulated (delayed)
  * telemetry, not from the sensor directly, and never from values that did
- * not come through it from a fresh channel (entry refused, correction held
- * at 0 with an alarm, until the path's span has passed).
+ * not come through it from a fresh channel (entry refused; in feedback the
+ * last law value fades, with an alarm, until real values are through).
  */
 #include <math.h>
 #include <string.h>
@@ -39,12 +39,12 @@ static void test_fade_and_clamp(void **state)
 	(void)state;
 	struct ctl_feedback fb;
 	ctl_feedback_init(&fb);
-	assert_double_equal(ctl_feedback_step(&fb, 2, 3, 10, 8, -4), 0, 0); /* alpha 0 */
+	assert_double_equal(ctl_feedback_step(&fb, true, 2, 3, 10, 8, -4), 0, 0); /* alpha 0 */
 	assert_double_equal(fb.raw_n, 20, 1e-12);
 	for (int i = 1; i <= 4; i++) {
 		ctl_feedback_fade(&fb, true, 0.4, 0.1);
 		assert_double_equal(fb.alpha, fmin(1, i * 0.25), 1e-12);
-		assert_double_equal(ctl_feedback_step(&fb, 2, 3, 10, 8, -4), 20 * fb.alpha, 1e-12);
+		assert_double_equal(ctl_feedback_step(&fb, true, 2, 3, 10, 8, -4), 20 * fb.alpha, 1e-12);
 	}
 	ctl_feedback_fade(&fb, true, 0.4, 0.1);
 	assert_double_equal(fb.alpha, 1, 0);
@@ -155,12 +155,14 @@ static void test_law_uses_delayed_telemetry(void **state)
 }
 
 /* The law never runs on values that did not come through the telemetry
- * from a fresh channel: feedback entry is refused until the sensor has
- * been fresh for the path's span (delay + hold, plus two periods; from the
- * first step it counts as fresh before it), and in
+ * from a fresh channel (a validity flag carried through the same hold and
+ * delay): feedback entry is refused until the first sample taken fresh has
+ * come through (after the delay, within the delay + hold + a period; a
+ * channel fresh from the first step counts as fresh before it), and in
  * feedback mode (xbee_loss = alarm, so no trip) a lost sensor fades the
- * correction out at once, with the feedback-held alarm, and back in only
- * once the span has passed again. */
+ * last law value out with the feedback-held alarm (values frozen across
+ * the outage never enter the law) and the law returns only on real values
+ * again. */
 static void test_law_waits_for_real_downhole_values(void **state)
 {
 	(void)state;
@@ -179,51 +181,73 @@ static void test_law_waits_for_real_downhole_values(void **state)
 	struct ct_rig r;
 	/* fresh from the first step: the lines' fill is the first sample (the
 	 * signal taken as constant before the start), feedback may follow wob */
+	g_w2 = 8; /* 2 rad/s under omega1: +2*3*2 = 12 N once the law sees it */
+	g_dw2 = 0;
 	ct_rig_init(&r, &p, 1e-4);
 	r.downhole = fixed;
 	assert_int_equal(ct_rig_mode(&r, CTL_MODE_WOB), CTL_OK);
 	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_OK);
 	ct_rig_free(&r);
-	/* not fresh at the start: refused until the span has passed */
+	/* not fresh at the start: refused until a fresh sample is through */
 	ct_rig_init(&r, &p, 1e-4);
-	g_w2 = 8; /* 2 rad/s under omega1: +2*3*2 = 12 N once the law sees it */
-	g_dw2 = 0;
 	r.downhole = fixed;
 	r.in.chan[CTL_CHAN_XBEE] = CTL_STALE;
 	assert_int_equal(ct_rig_mode(&r, CTL_MODE_WOB), CTL_OK);
 	ct_rig_run(&r, 1);
 	r.in.chan[CTL_CHAN_XBEE] = CTL_FRESH;
 	double t_fresh = ct_rig_time_s(&r);
-	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_REFUSED_CHANNEL);
-	while (ct_rig_time_s(&r) - t_fresh < span_s - 0.01)
-		ct_rig_step(&r);
-	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_REFUSED_CHANNEL);
-	ct_rig_run(&r, 0.02);
-	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_OK);
-	ct_rig_run(&r, 0.01);
+	while (ct_rig_time_s(&r) - t_fresh < 0.2 - 0.002)
+		assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_REFUSED_CHANNEL);
+	while (ct_rig_mode(&r, CTL_MODE_FEEDBACK) != CTL_OK)
+		assert_true(ct_rig_time_s(&r) - t_fresh < span_s);
+	ct_rig_step(&r);
 	assert_double_equal(r.out.wob_corr_n, 12, 1e-9);
 	assert_false(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
-	/* the sensor lost: faded out (fade 0: at once), held, no trip */
+	ct_rig_free(&r);
+
+	/* an outage in feedback mode, with a 1 s fade: the last law value
+	 * fades while the top speed moves (the law on the frozen omega2 would
+	 * change with it: 2*3*(11 - 8) = 18 N) */
+	p.control.feedback_fade_s = 1;
+	ct_rig_init(&r, &p, 1e-4);
+	r.downhole = fixed;
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_WOB), CTL_OK);
+	ct_rig_run(&r, 1);
+	assert_int_equal(ct_rig_mode(&r, CTL_MODE_FEEDBACK), CTL_OK);
+	ct_rig_run(&r, 1.5);
+	assert_double_equal(r.out.wob_corr_n, 12, 1e-9);
 	r.in.chan[CTL_CHAN_XBEE] = CTL_STALE;
-	ct_rig_step(&r);
-	double t_lost = ct_rig_time_s(&r);
-	assert_int_equal(r.out.mode, CTL_MODE_FEEDBACK);
-	assert_double_equal(r.out.wob_corr_n, 0, 0);
-	assert_true(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
-	ct_rig_run(&r, 0.5);
-	assert_double_equal(r.out.wob_corr_n, 0, 0);
-	/* back: held for the span, then the correction again */
+	assert_int_equal(ct_rig_request(&r, (struct ctl_request){ .kind = CTL_REQ_TOP_SPEED,
+								  .value = 11 }),
+			 CTL_OK);
+	double last = 12;
+	for (int k = 0; k < 5000; k++) { /* 0.5 s at 10 kHz */
+		ct_rig_step(&r);
+		assert_int_equal(r.out.mode, CTL_MODE_FEEDBACK);
+		assert_true(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
+		assert_double_equal(r.out.feedback_raw_n, 12, 1e-9);
+		assert_double_equal(r.out.wob_corr_n, r.out.feedback_fade * 12, 1e-9);
+		assert_true(r.out.wob_corr_n <= last);
+		last = r.out.wob_corr_n;
+	}
+	assert_true(r.out.feedback_fade < 0.6);
+	/* back, the bit now at 9 rad/s (2*3*(11 - 9) = 12 N once ω1 is at 11):
+	 * nothing but the last value fading until the fresh sample is through */
+	g_w2 = 9;
 	r.in.chan[CTL_CHAN_XBEE] = CTL_FRESH;
 	t_fresh = ct_rig_time_s(&r);
-	while (ct_rig_time_s(&r) - t_fresh < span_s - 0.01) {
+	while (ct_rig_time_s(&r) - t_fresh < 0.2 - 0.002) {
 		ct_rig_step(&r);
-		assert_double_equal(r.out.wob_corr_n, 0, 0);
+		assert_double_equal(r.out.feedback_raw_n, 12, 1e-9);
 		assert_true(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
 	}
-	ct_rig_run(&r, 0.02);
-	assert_double_equal(r.out.wob_corr_n, 12, 1e-9);
-	assert_false(r.out.alarms & CTL_ALARM_FEEDBACK_HELD);
-	assert_true(t_fresh > t_lost);
+	while (r.out.alarms & CTL_ALARM_FEEDBACK_HELD) {
+		ct_rig_step(&r);
+		assert_true(ct_rig_time_s(&r) - t_fresh < span_s);
+	}
+	assert_double_equal(r.out.feedback_raw_n, 2 * 3 * (r.omega1_rad_s - 9), 1e-9);
+	ct_rig_run(&r, 2);
+	assert_double_equal(r.out.wob_corr_n, 12, 1e-6);
 	ct_rig_free(&r);
 }
 

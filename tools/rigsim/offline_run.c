@@ -197,6 +197,14 @@ int offline_run(const struct offline_config *c, const struct scn *s,
 		y[PLANT_Y_OMEGA2] += c->plant.sim.start_kick_rad_s;
 		plant_set_state(pl, y);
 		plant_truth(pl, &in, &po.truth);
+		/* the sensors have been reading this state (the rig was drilling):
+		 * the controller's first step sees it, not the zeros of a rig at
+		 * rest, which its delay lines would take as the history */
+		po.servo.omega1_rad_s = po.truth.omega1_rad_s;
+		po.gyro.omega2_rad_s = po.truth.omega2_rad_s;
+		po.gyro.domega2_rad_s2 = po.truth.domega2_rad_s2;
+		po.loadcell.wob_n = po.truth.wob_n;
+		po.loadcell.tob_nm = po.truth.tob_nm;
 	}
 	phase_switch(&L, "start", 0.0);
 	if (o->csv && offline_csv_header(o->csv, s->path, NULL, c->plant.sim.seed) < 0)
