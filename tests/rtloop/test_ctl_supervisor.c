@@ -351,6 +351,21 @@ static void test_reset_needs_the_cause_known_gone(void **state)
 	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why),
 			 CTL_REFUSED_PERSISTS);
 	assert_int_equal(pers, CTL_CAUSE_DEAD_SERVO);
+	in.chan[CTL_CHAN_SERVO] = CTL_FRESH;
+	in.omega1_rad_s = 0;
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why), CTL_OK);
+
+	/* a lost channel the cause does not depend on is no obstacle: WOB trip,
+	 * the down-hole sensor dead (it does not trip in idle) */
+	in = nominal();
+	in.wob_n = 500;
+	assert_true(ctl_supervisor_step(&s, &P.safety, &in, &alarms));
+	in.mode = CTL_MODE_IDLE;
+	in.wob_n = 50;
+	in.chan[CTL_CHAN_XBEE] = CTL_DEAD;
+	ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+	assert_int_equal(ctl_supervisor_reset(&s, &P.safety, true, &pers, &why), CTL_OK);
 }
 
 /* End stop: contacts counted on entering, hysteresis against chatter;
