@@ -181,6 +181,38 @@ const char *tu_no_memlock_prefix(void)
 	return "setpriv --bounding-set -ipc_lock prlimit --memlock=65536";
 }
 
+void tu_check_refuses_degraded(const char *wrap, const char *prog, const char *bin,
+			       const char *sets)
+{
+	char cmd[1024], want[160];
+	snprintf(cmd, sizeof cmd,
+		 "%s timeout -s KILL 10 %s -c config/sim.ini %s --set %s.refuse_degraded=true 2>&1",
+		 wrap, bin, sets, prog);
+	int st;
+	char *out = tu_run(cmd, &st);
+	snprintf(want, sizeof want,
+		 "%s: refusing to run degraded (%s.refuse_degraded): memory not locked", prog, prog);
+	if (st != 2 || !strstr(out, want))
+		fail_msg("%s: status %d, output:\n%s", cmd, st, out);
+	free(out);
+}
+
+void tu_check_runs_degraded(const char *wrap, const char *prog, const char *bin,
+			    const char *sets, const char *sig, const char *reason)
+{
+	char cmd[1024], warn[96], stop[96];
+	snprintf(cmd, sizeof cmd,
+		 "%s timeout --preserve-status -s %s 1 %s -c config/sim.ini %s 2>&1", wrap, sig, bin,
+		 sets);
+	int st;
+	char *out = tu_run(cmd, &st);
+	snprintf(warn, sizeof warn, "%s: WARNING: memory not locked", prog);
+	snprintf(stop, sizeof stop, "stopping (%s)", reason);
+	if (st != 0 || !strstr(out, warn) || !strstr(out, "I/O loop running") || !strstr(out, stop))
+		fail_msg("%s: status %d, output:\n%s", cmd, st, out);
+	free(out);
+}
+
 void tu_write_all(int fd, const void *buf, size_t n)
 {
 	const char *p = buf;

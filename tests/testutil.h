@@ -101,6 +101,16 @@ bool tu_have_commands(const char *names);
  * or prlimit is missing (the caller skips). */
 const char *tu_no_memlock_prefix(void);
 
+/* A daemon `prog` (binary bin, `sets` its --set arguments) run through the
+ * prefix above: with PROG.refuse_degraded=true it exits 2 saying so (the
+ * caller then checks that nothing was created); without, it warns that
+ * memory is not locked, runs its I/O loop and stops with status 0 on
+ * signal `sig` ("INT", "TERM") after 1 s, saying "stopping (reason)". */
+void tu_check_refuses_degraded(const char *wrap, const char *prog, const char *bin,
+			       const char *sets);
+void tu_check_runs_degraded(const char *wrap, const char *prog, const char *bin,
+			    const char *sets, const char *sig, const char *reason);
+
 /* Writes / reads exactly n bytes on a pipe; asserts on failure. */
 void tu_write_all(int fd, const void *buf, size_t n);
 void tu_read_all(int fd, void *buf, size_t n);

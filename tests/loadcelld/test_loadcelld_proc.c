@@ -463,32 +463,14 @@ static void test_degraded(void **state)
 		skip();
 		return;
 	}
-	int st;
-	char *out, args[768];
-	snprintf(args, sizeof args,
-		 "%s timeout -s KILL 10 %s -c config/sim.ini --set bus.instance=%s --set "
-		 "loadcelld.interface=%s --set loadcelld.refuse_degraded=true 2>&1",
-		 wrap, LOADCELLD_BIN, fx.inst, fx.iface);
-	out = tu_run(args, &st);
-	assert_int_equal(st, 2);
-	assert_non_null(strstr(out, "loadcelld: refusing to run degraded "
-				    "(loadcelld.refuse_degraded): memory not locked"));
-	free(out);
+	char sets[768];
+	snprintf(sets, sizeof sets, "--set bus.instance=%s --set loadcelld.interface=%s", fx.inst,
+		 fx.iface);
+	tu_check_refuses_degraded(wrap, "loadcelld", LOADCELLD_BIN, sets);
 	assert_null(bus_reader_open(fx.inst, CH_LOADCELL, CH_TYPE_LOADCELL,
 				    sizeof(struct ch_loadcell_rec), BUS_FROM_HEAD));
 	assert_int_equal(errno, ENOENT);
-	snprintf(args, sizeof args,
-		 "%s timeout --preserve-status -s TERM 1 %s -c config/sim.ini --set "
-		 "bus.instance=%s --set loadcelld.interface=%s 2>&1",
-		 wrap, LOADCELLD_BIN, fx.inst, fx.iface);
-	out = tu_run(args, &st);
-	if (st != 0)
-		fprintf(stderr, "%s", out);
-	assert_int_equal(st, 0);
-	assert_non_null(strstr(out, "loadcelld: WARNING: memory not locked"));
-	assert_non_null(strstr(out, "I/O loop running"));
-	assert_non_null(strstr(out, "stopping (Terminated)"));
-	free(out);
+	tu_check_runs_degraded(wrap, "loadcelld", LOADCELLD_BIN, sets, "TERM", "Terminated");
 }
 
 int main(void)

@@ -114,33 +114,13 @@ static void test_degraded(void **state)
 		skip();
 		return;
 	}
-	int st;
-	char *out, args[512];
-	snprintf(args, sizeof args,
-		 "%s timeout -s KILL 10 %s -c config/sim.ini --set bus.instance=%s --set "
-		 "xbeed.device=%s --set xbeed.refuse_degraded=true 2>&1",
-		 wrap, XBEED_BIN, fx.inst, fx.link);
-	out = tu_run(args, &st);
-	assert_int_equal(st, 2);
-	assert_non_null(strstr(out, "xbeed: refusing to run degraded (xbeed.refuse_degraded): "
-				    "memory not locked"));
-	free(out);
+	char sets[512];
+	snprintf(sets, sizeof sets, "--set bus.instance=%s --set xbeed.device=%s", fx.inst, fx.link);
+	tu_check_refuses_degraded(wrap, "xbeed", XBEED_BIN, sets);
 	assert_null(bus_reader_open(fx.inst, CH_XBEE, CH_TYPE_XBEE, sizeof(struct ch_xbee_rec),
 				    BUS_FROM_HEAD));
 	assert_int_equal(errno, ENOENT);
-
-	snprintf(args, sizeof args,
-		 "%s timeout --preserve-status -s INT 1 %s -c config/sim.ini --set bus.instance=%s "
-		 "--set xbeed.device=%s 2>&1",
-		 wrap, XBEED_BIN, fx.inst, fx.link);
-	out = tu_run(args, &st);
-	if (st != 0)
-		fprintf(stderr, "%s", out);
-	assert_int_equal(st, 0);
-	assert_non_null(strstr(out, "xbeed: WARNING: memory not locked"));
-	assert_non_null(strstr(out, "I/O loop running"));
-	assert_non_null(strstr(out, "stopping (Interrupt)"));
-	free(out);
+	tu_check_runs_degraded(wrap, "xbeed", XBEED_BIN, sets, "INT", "Interrupt");
 }
 
 /* Runs xbeed with args, stderr captured; returns its output (freed by the
