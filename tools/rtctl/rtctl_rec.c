@@ -381,7 +381,8 @@ int rtctl_rec_poll(struct rtctl_rec *r)
 				    : "");
 		r->werr = true;
 	}
-	size_t w = rtctl_spool_waiting(r->spool);
+	size_t w, most;
+	rtctl_spool_bytes(r->spool, &w, &most);
 	if (w >= r->behind_note_bytes) {
 		note(r, now, "the file is behind: %.0f MiB of rows in memory waiting for the disk",
 		     (double)w / (1 << 20));
@@ -424,7 +425,8 @@ int rtctl_rec_close(struct rtctl_rec *r, bool (*give_up)(void))
 	}
 	/* the hold time's records always wait; more is the CPU behind; bytes
 	 * waiting for the disk are the disk behind */
-	size_t disk = rtctl_spool_max_waiting(r->spool);
+	size_t waiting, disk;
+	rtctl_spool_bytes(r->spool, &waiting, &disk);
 	fprintf(r->f, "; most records waiting to be written: %zu; most bytes waiting for the "
 		      "disk: %zu\n", r->backlog_max, disk);
 	fprintf(stderr, "; at most %zu records waited to be written, %zu bytes for the disk\n",

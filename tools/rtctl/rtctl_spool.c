@@ -332,20 +332,12 @@ int rtctl_spool_handoff(struct rtctl_spool *s)
 	return rtctl_spool_error(s) ? -1 : 0;
 }
 
-size_t rtctl_spool_waiting(struct rtctl_spool *s)
+void rtctl_spool_bytes(struct rtctl_spool *s, size_t *waiting, size_t *most)
 {
 	pthread_mutex_lock(&s->mu);
-	size_t n = s->waiting;
+	*waiting = s->waiting;
+	*most = s->max_waiting;
 	pthread_mutex_unlock(&s->mu);
-	return n;
-}
-
-size_t rtctl_spool_max_waiting(struct rtctl_spool *s)
-{
-	pthread_mutex_lock(&s->mu);
-	size_t n = s->max_waiting;
-	pthread_mutex_unlock(&s->mu);
-	return n;
 }
 
 /* Waits for the writer to finish, asking give_up; true when it said yes
@@ -381,8 +373,11 @@ static bool wait_done(struct rtctl_spool *s, bool (*give_up)(void))
 int rtctl_spool_close(struct rtctl_spool *s, bool (*give_up)(void))
 {
 	int err = 0;
-	if (fclose(s->f) != 0) /* flushes into s->cur */
-		err = rtctl_spool_error(s) ? rtctl_spool_error(s) : EIO;
+	if (fclose(s->f) != 0) { /* flushes into s->cur */
+		err = rtctl_spool_error(s);
+		if (!err)
+			err = EIO;
+	}
 	if (s->cur && s->cur->len)
 		hand_over(s);
 	pthread_mutex_lock(&s->mu);

@@ -21,7 +21,7 @@
  *  - Memory grows with what waits for the disk (nothing is dropped): the
  *    chunks waiting are each more than half full on average (a partial
  *    chunk is appended to the last one when it fits), so memory stays
- *    under twice rtctl_spool_waiting() plus a chunk. SPOOL_FREE_MAX chunks
+ *    under twice the bytes waiting (rtctl_spool_bytes()) plus a chunk. SPOOL_FREE_MAX chunks
  *    (4 MiB) are allocated and touched at open and reused, so a disk that
  *    falls behind by less than 2 MiB costs no allocation and no growth.
  *  - Closing waits for the disk as long as it takes, unless give_up says
@@ -59,9 +59,8 @@ int rtctl_spool_handoff(struct rtctl_spool *s);
 /* The spool's first error (an errno: the writer's, or ENOMEM), or 0. */
 int rtctl_spool_error(struct rtctl_spool *s);
 
-/* Bytes handed over and not yet written; the most there ever were. */
-size_t rtctl_spool_waiting(struct rtctl_spool *s);
-size_t rtctl_spool_max_waiting(struct rtctl_spool *s);
+/* Bytes handed over and not yet written, and the most there ever were. */
+void rtctl_spool_bytes(struct rtctl_spool *s, size_t *waiting, size_t *most);
 
 /* Flushes, waits for everything to be written (saying on stderr, after
  * 2 s, how much still waits), fsyncs (a regular file) and closes; frees
