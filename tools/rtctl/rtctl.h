@@ -82,11 +82,11 @@ int rtctl_parse_seconds(const char *s, double *out);
 void rtctl_catch_signals(void);
 bool rtctl_interrupted(void);
 
-/* For a wait that a further Ctrl-C may cut short (closing a recording on
- * a disk that does not take it): rtctl_signalled_since_mark() is true
- * once a signal is caught after the last rtctl_mark_signals(). */
-void rtctl_mark_signals(void);
-bool rtctl_signalled_since_mark(void);
+/* Closes a recording (rtctl_rec_close(); NULL: nothing to do), waiting
+ * for the disk unless a signal caught from now says to give up (a further
+ * Ctrl-C after the one that ended the run). 0, or -1 (printed). */
+struct rtctl_rec;
+int rtctl_end_recording(struct rtctl_rec *r);
 
 /* Sleeps s seconds (returns early on a caught signal). */
 void rtctl_sleep_s(double s);

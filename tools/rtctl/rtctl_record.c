@@ -93,8 +93,7 @@ int rtctl_record(const struct rtctl *x, int argc, char **argv)
 		rtctl_sleep_s(POLL_S);
 		rc = rtctl_rec_poll(r);
 	}
-	rtctl_mark_signals(); /* a Ctrl-C from here gives up on a disk that does not take the rest */
-	if (rtctl_rec_close(r, rtctl_signalled_since_mark) < 0)
+	if (rtctl_end_recording(r) < 0)
 		rc = -1;
 	return rc ? RTCTL_FAIL : RTCTL_OK;
 }

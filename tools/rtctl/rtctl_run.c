@@ -42,8 +42,7 @@ static bool go_idle(const struct rtctl *x, int64_t t0_ns)
 
 static int finish(struct rtctl_rec *rec, int rc)
 {
-	rtctl_mark_signals(); /* a Ctrl-C from here gives up on a disk that does not take the rest */
-	if (rec && rtctl_rec_close(rec, rtctl_signalled_since_mark) < 0)
+	if (rtctl_end_recording(rec) < 0)
 		rc = RTCTL_FAIL;
 	fflush(stdout);
 	return rc;

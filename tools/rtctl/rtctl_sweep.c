@@ -298,8 +298,7 @@ int rtctl_sweep(const struct rtctl *x, int argc, char **argv)
 	}
 	if (r == RR_OK && write_table(x, out, sw.table, n) < 0)
 		rc = RTCTL_FAIL;
-	rtctl_mark_signals(); /* a Ctrl-C from here gives up on a disk that does not take the rest */
-	if (rec && rtctl_rec_close(rec, rtctl_signalled_since_mark) < 0)
+	if (rtctl_end_recording(rec) < 0)
 		rc = RTCTL_FAIL;
 	bus_reader_close(cr);
 	bus_reader_close(xr);

@@ -1,7 +1,7 @@
 /*
  * rtctl_util.c - small helpers every verb uses: help detection, durations,
- * caught signals and interruptible sleeps (see rtctl.h). Invariant: the
- * signal handler only sets a flag.
+ * caught signals, interruptible sleeps and ending a recording on them (see
+ * rtctl.h). Invariant: the signal handler only counts the signal.
  */
 #include <errno.h>
 #include <math.h>
@@ -14,6 +14,7 @@
 #include "rtloop/rt_cli.h"
 #include "tools/rtctl/rtctl.h"
 #include "tools/rtctl/rtctl_help.h"
+#include "tools/rtctl/rtctl_rec.h"
 
 static volatile sig_atomic_t signals; /* caught so far */
 static sig_atomic_t signals_at_mark;
@@ -42,14 +43,17 @@ bool rtctl_interrupted(void)
 	return signals != 0;
 }
 
-void rtctl_mark_signals(void)
-{
-	signals_at_mark = signals;
-}
-
-bool rtctl_signalled_since_mark(void)
+static bool signalled_since_mark(void)
 {
 	return signals != signals_at_mark;
+}
+
+int rtctl_end_recording(struct rtctl_rec *r)
+{
+	if (!r)
+		return 0;
+	signals_at_mark = signals;
+	return rtctl_rec_close(r, signalled_since_mark);
 }
 
 void rtctl_sleep_s(double s)
