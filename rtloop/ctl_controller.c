@@ -177,14 +177,14 @@ static void mode_law(struct ctl_controller *c, double dt, const struct ctl_dh_ou
 	*omega = ctl_slew(c->omega_cmd_rad_s, c->omega_target_rad_s, cp->omega_ramp_rad_s2 * dt);
 
 	/* in feedback mode the correction fades out while the delayed
-	 * down-hole values are not all from a fresh channel, and back in */
-	ctl_feedback_fade(&c->fb, m == CTL_MODE_FEEDBACK && ctl_downhole_settled(c),
-			  cp->feedback_fade_s, dt);
-	/* values not settled (frozen across an outage, or from before the
-	 * start) never enter the law: its last good output fades instead */
-	double corr = ctl_feedback_step(&c->fb, ctl_downhole_settled(c),
-					cp->feedback_k_n_s2_per_rad, cp->feedback_zc_per_s,
-					c->g.omega1_rad_s, dh->omega2_rad_s, dh->domega2_rad_s2);
+	 * down-hole values are not from a fresh channel, and back in; such
+	 * values (frozen across an outage, or from before the start) never
+	 * enter the law: its last good output fades instead */
+	bool settled = ctl_downhole_settled(c);
+	ctl_feedback_fade(&c->fb, m == CTL_MODE_FEEDBACK && settled, cp->feedback_fade_s, dt);
+	double corr = ctl_feedback_step(&c->fb, settled, cp->feedback_k_n_s2_per_rad,
+					cp->feedback_zc_per_s, c->g.omega1_rad_s, dh->omega2_rad_s,
+					dh->domega2_rad_s2);
 
 	if (ctl_wob_axial(c, m)) {
 		struct ctl_wob_pi_cfg pc = ctl_pi_cfg(&c->p);
@@ -315,8 +315,8 @@ void ctl_controller_step(struct ctl_controller *c, const struct ctl_inputs *in,
 	struct ctl_windup_cfg wc = windup_cfg(p);
 	/* the estimator integrates over the real elapsed time (the clamp is
 	 * for the laws that command the rig) */
-	ctl_windup_step(&c->wu, &wc, c->dt_raw_s, c->g.omega1_rad_s, c->g.omega2_rad_s, c->g.domega2_rad_s2,
-			c->g.tob_nm, ctl_fresh_chan(c, CTL_CHAN_XBEE) && ctl_fresh_chan(c, CTL_CHAN_SERVO),
+	ctl_windup_step(&c->wu, &wc, c->dt_raw_s, c->g.omega1_rad_s, c->g.omega2_rad_s,
+			c->g.domega2_rad_s2, c->g.tob_nm, ctl_fresh_chan(c, CTL_CHAN_XBEE) && ctl_fresh_chan(c, CTL_CHAN_SERVO),
 			ctl_fresh_chan(c, CTL_CHAN_LOADCELL));
 	if (omega2_new)
 		ctl_sss_push_omega2(&c->sss, c->t_ns, c->g.omega2_rad_s);
