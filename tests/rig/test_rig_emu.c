@@ -170,39 +170,43 @@ static void test_emulated_rig_end_to_end(void **state)
 	bus_writer_close(cw);
 }
 
-/* Reads truth and servo records until the truth record at or after wall
- * time until_ns; checks that the servo channel never carries two records
- * of one period (no burst after a catch-up). */
-/* The direct devices' records so far, each later than the one before (a
- * catch-up said once per device, never as a burst at one time stamp). */
+/* A direct device's channel: its records so far, each later than the one
+ * before (a catch-up said once per device, never as a burst at one time
+ * stamp). */
 struct direct_seen {
-	struct bus_reader *sv, *lc;
-	int64_t servo_ns, loadcell_ns;
-	uint64_t servo_n, loadcell_n;
+	const char *name;
+	struct bus_reader *r;
+	int64_t last_ns;
+	uint64_t n;
 };
 
-static struct ch_truth_rec read_until(struct bus_reader *tr, struct direct_seen *d,
-				      int64_t until_ns)
+static void read_direct(struct direct_seen *d)
+{
+	union {
+		struct ch_servo_rec servo;
+		struct ch_loadcell_rec loadcell;
+	} rec;
+	uint64_t lost;
+	while (bus_reader_next(d->r, &rec, &lost) == 1) {
+		assert_int_equal(lost, 0);
+		const struct bus_rec_head *h = &rec.servo.h;
+		if (h->t_ns <= d->last_ns)
+			fail_msg("two %s records at or before %lld ns", d->name, (long long)h->t_ns);
+		d->last_ns = h->t_ns;
+		d->n++;
+	}
+}
+
+/* Reads the direct devices' records and truth until the truth record at
+ * or after wall time until_ns. */
+static struct ch_truth_rec read_until(struct bus_reader *tr, struct direct_seen *sv,
+				      struct direct_seen *lc, int64_t until_ns)
 {
 	struct ch_truth_rec t = { 0 };
 	for (;;) {
+		read_direct(sv);
+		read_direct(lc);
 		uint64_t lost;
-		struct ch_servo_rec s;
-		while (bus_reader_next(d->sv, &s, &lost) == 1) {
-			assert_int_equal(lost, 0);
-			if (s.h.t_ns <= d->servo_ns)
-				fail_msg("two servo records at or before %lld ns", (long long)s.h.t_ns);
-			d->servo_ns = s.h.t_ns;
-			d->servo_n++;
-		}
-		struct ch_loadcell_rec l;
-		while (bus_reader_next(d->lc, &l, &lost) == 1) {
-			assert_int_equal(lost, 0);
-			if (l.h.t_ns <= d->loadcell_ns)
-				fail_msg("two loadcell records at or before %lld ns", (long long)l.h.t_ns);
-			d->loadcell_ns = l.h.t_ns;
-			d->loadcell_n++;
-		}
 		int r;
 		while ((r = bus_reader_next(tr, &t, &lost)) == 1)
 			if (t.h.t_ns >= until_ns)
@@ -233,19 +237,19 @@ static void test_stall_caught_up(void **state)
 	rig_start(&sim, "rigsim-stall", RIGSIM_BIN, args);
 	struct bus_reader *tr = rig_attach(CH_TRUTH, CH_TYPE_TRUTH, sizeof(struct ch_truth_rec),
 					   BUS_FROM_HEAD, 5000);
-	struct direct_seen d = {
-		.sv = rig_attach(CH_SERVO, CH_TYPE_SERVO, sizeof(struct ch_servo_rec), BUS_FROM_HEAD,
-				 5000),
-		.lc = rig_attach(CH_LOADCELL, CH_TYPE_LOADCELL, sizeof(struct ch_loadcell_rec),
-				 BUS_FROM_HEAD, 5000),
-	};
+	struct direct_seen sv = { .name = "servo",
+				  .r = rig_attach(CH_SERVO, CH_TYPE_SERVO,
+						  sizeof(struct ch_servo_rec), BUS_FROM_HEAD, 5000) };
+	struct direct_seen lc = { .name = "loadcell",
+				  .r = rig_attach(CH_LOADCELL, CH_TYPE_LOADCELL,
+						  sizeof(struct ch_loadcell_rec), BUS_FROM_HEAD, 5000) };
 	if (!tu_file_has(sim.log, "rigsim", "emulated rig running", 5000))
 		rig_dump(&sim, 1);
-	struct ch_truth_rec t0 = read_until(tr, &d, bus_now_ns() + 200000000LL);
+	struct ch_truth_rec t0 = read_until(tr, &sv, &lc, bus_now_ns() + 200000000LL);
 	/* 100 ms stopped: caught up in full (150 ms to spare of EMU_CATCH_UP_S
 	 * for this test's own lateness), the sensor's samples merged */
 	stall(sim.pid, 100);
-	struct ch_truth_rec t1 = read_until(tr, &d, bus_now_ns() + 100000000LL);
+	struct ch_truth_rec t1 = read_until(tr, &sv, &lc, bus_now_ns() + 100000000LL);
 	print_message("100 ms stall: %llu wake-ups missed, model %.4f s behind, %llu steps slipped, "
 		      "%llu gyro samples merged\n",
 		      (unsigned long long)(t1.overruns - t0.overruns), behind_s(&t1, &t0),
@@ -257,17 +261,17 @@ static void test_stall_caught_up(void **state)
 	assert_true(t1.xbee_merged - t0.xbee_merged >= 8); /* 100 Hz gyro: ~10 in the stall */
 	/* 600 ms stopped: 250 ms caught up, the rest slipped and counted */
 	stall(sim.pid, 600);
-	struct ch_truth_rec t2 = read_until(tr, &d, bus_now_ns() + 100000000LL);
+	struct ch_truth_rec t2 = read_until(tr, &sv, &lc, bus_now_ns() + 100000000LL);
 	double slipped = (double)t2.slipped_steps * 0.001;
 	print_message("600 ms stall: %llu wake-ups missed, model %.4f s behind, %.3f s slipped, "
 		      "%llu gyro samples merged; %llu servo and %llu loadcell records in all\n",
 		      (unsigned long long)(t2.overruns - t1.overruns), behind_s(&t2, &t0), slipped,
 		      (unsigned long long)(t2.xbee_merged - t1.xbee_merged),
-		      (unsigned long long)d.servo_n, (unsigned long long)d.loadcell_n);
+		      (unsigned long long)sv.n, (unsigned long long)lc.n);
 	assert_true(slipped > 0.6 - EMU_CATCH_UP_S - 0.01);
 	assert_true(fabs(behind_s(&t2, &t0) - slipped) < 0.005);
 	assert_true(t2.xbee_merged - t1.xbee_merged >= 20); /* ~25 in the 0.25 s caught up */
-	assert_true(d.servo_n > 100 && d.loadcell_n > 100);
+	assert_true(sv.n > 100 && lc.n > 100);
 	assert_int_equal(rig_stop(&sim, 5000), 0);
 	/* the exit summary says the slip, with the count truth had (or more:
 	 * the host may have stalled again since) */
@@ -279,8 +283,8 @@ static void test_stall_caught_up(void **state)
 	assert_true(not_caught_up >= t2.slipped_steps);
 	free(log);
 	bus_reader_close(tr);
-	bus_reader_close(d.sv);
-	bus_reader_close(d.lc);
+	bus_reader_close(sv.r);
+	bus_reader_close(lc.r);
 }
 
 static void test_refusals(void **state)
