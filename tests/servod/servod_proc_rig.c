@@ -272,6 +272,12 @@ void bring_up(struct rig *r)
 		fail_msg("servod did not enable the drive within 10 s:\n%s", r->err);
 	assert_int_equal(r->d.state, CIA402_OPERATION_ENABLED);
 	assert_int_equal(r->d.nmt, CO_STATE_OPERATIONAL);
+	/* servod says so on stderr right after publishing the first enabled
+	 * record: read on until the line is in (bounded), so a check of the
+	 * message never races the record */
+	int64_t end = bus_now_ns() + 2000000000LL;
+	while (!strstr(r->err, "running: node") && bus_now_ns() < end && r->exit_status < 0)
+		step(r);
 }
 
 /* Runs after every test, passed or failed: no child, hub, socket or segment left. */

@@ -83,7 +83,9 @@ void rig_end(struct rig *r);
 /* SIGTERM, then steps until servod exits; its wait status. */
 int rig_stop(struct rig *r, double timeout_s);
 /* Steps until servod says the drive is enabled (10 s at the most, else the
- * test fails with its log); the drive operation enabled, NMT operational. */
+ * test fails with its log); the drive operation enabled, NMT operational;
+ * then until its "running:" line is read (2 s at the most: it follows the
+ * first enabled record). */
 void bring_up(struct rig *r);
 /* Runs after every test, passed or failed: no child, hub, socket or segment left. */
 int teardown(void **state);
