@@ -20,6 +20,21 @@ static int64_t mono_ns(void)
 	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
+/* 1 when a hub accepts connections at a, 0 when nothing listens there
+ * (ECONNREFUSED: the socket of a hub that died), -errno when it cannot tell. */
+static int hub_listening(const struct sockaddr_un *a)
+{
+	int fd = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+	if (fd < 0)
+		return -errno;
+	int rc = 1;
+	/* a listener with a full backlog answers EAGAIN: alive all the same */
+	if (connect(fd, (const struct sockaddr *)a, sizeof *a) < 0 && errno != EAGAIN)
+		rc = errno == ECONNREFUSED ? 0 : -errno;
+	close(fd);
+	return rc;
+}
+
 int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX])
 {
 	memset(h, 0, sizeof *h);
@@ -37,11 +52,30 @@ int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX]
 		return -1;
 	}
 	struct stat st;
-	if (lstat(path, &st) == 0 && S_ISSOCK(st.st_mode) && unlink(path) < 0) {
-		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot remove the old socket: %s", path,
-			 strerror(errno));
-		close(fd);
-		return -1;
+	if (lstat(path, &st) == 0 && S_ISSOCK(st.st_mode)) {
+		/* a socket left by a hub that died is replaced; one a live hub
+		 * listens on is not taken from it */
+		int live = hub_listening(&a);
+		if (live != 0) {
+			if (live > 0)
+				snprintf(err, CAN_PORT_ERR_MAX,
+					 "CAN hub %s: another hub is listening there (stop it, or "
+					 "give this one another path)",
+					 path);
+			else
+				snprintf(err, CAN_PORT_ERR_MAX,
+					 "CAN hub %s: cannot tell whether a hub listens there: %s",
+					 path, strerror(-live));
+			close(fd);
+			return -1;
+		}
+		if (unlink(path) < 0) {
+			snprintf(err, CAN_PORT_ERR_MAX,
+				 "CAN hub %s: cannot remove the old socket: %s", path,
+				 strerror(errno));
+			close(fd);
+			return -1;
+		}
 	}
 	if (bind(fd, (struct sockaddr *)&a, sizeof a) < 0 || listen(fd, 16) < 0) {
 		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot listen: %s", path, strerror(errno));

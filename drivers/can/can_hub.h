@@ -59,7 +59,8 @@ struct can_hub {
 	char path[108];
 };
 
-/* Listens on path (replacing a stale socket file). 0, or -1 with err. */
+/* Listens on path, replacing the socket file of a hub that died; refuses a
+ * path a live hub listens on. 0, or -1 with err. */
 int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX]);
 /* Serves for up to timeout_ms (accepts, relays). 0, or -errno. */
 int can_hub_run(struct can_hub *h, int timeout_ms);

@@ -1,12 +1,16 @@
 /*
  * canhub_main.c - `canhub PATH`: the emulator's CAN hub on its own, for
  * development and tests (rigsim runs the same hub inside). Runs until
- * SIGINT or SIGTERM, then removes its socket. Exit status 0, or 2 with the
- * reason when it cannot listen.
+ * SIGINT or SIGTERM, then removes its socket and prints what it relayed.
+ * Exit status 0; 2 for a bad command line (a path that is empty, too long
+ * for a Unix socket or not printable ASCII, an unknown option); 1 when it
+ * cannot listen (a missing directory, another hub live on the path) or
+ * serving fails.
  */
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/un.h>
 
 #include "drivers/can/can_hub.h"
 
@@ -18,13 +22,45 @@ static void on_signal(int sig)
 	stop = 1;
 }
 
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: canhub PATH\n  relays CAN frames between the clients of the Unix "
+		   "socket PATH\n  (drivers reach it with interface = hub:PATH)\n");
+}
+
+/* NULL when path can name the hub's socket, else why not. The path is
+ * printed in logs and written into config files as hub:PATH, so it is
+ * plain printable ASCII. */
+static const char *path_problem(const char *path)
+{
+	struct sockaddr_un a;
+	if (!*path)
+		return "the socket path is empty";
+	if (*path == '-')
+		return "unknown option (the only one is --help)";
+	if (strlen(path) >= sizeof a.sun_path)
+		return "the socket path is too long for a Unix socket (at most 107 bytes)";
+	for (const char *c = path; *c; c++)
+		if (*c < 0x20 || *c > 0x7e)
+			return "the socket path has a byte that is not printable ASCII";
+	return NULL;
+}
+
 int main(int argc, char **argv)
 {
-	if (argc != 2 || !strcmp(argv[1], "--help")) {
-		fprintf(argc == 2 ? stdout : stderr,
-			"usage: canhub PATH\n  relays CAN frames between the clients of the Unix "
-			"socket PATH\n  (drivers reach it with interface = hub:PATH)\n");
-		return argc == 2 ? 0 : 2;
+	if (argc == 2 && !strcmp(argv[1], "--help")) {
+		usage(stdout);
+		return 0;
+	}
+	if (argc != 2) {
+		fprintf(stderr, "canhub: %s\n", argc < 2 ? "no socket path given" : "too many arguments");
+		usage(stderr);
+		return 2;
+	}
+	const char *why = path_problem(argv[1]);
+	if (why) {
+		fprintf(stderr, "canhub: %s; give a path such as /run/rtrig/can.sock\n", why);
+		return 2;
 	}
 	struct sigaction sa = { .sa_handler = on_signal };
 	if (sigaction(SIGINT, &sa, NULL) < 0 || sigaction(SIGTERM, &sa, NULL) < 0) {
@@ -35,7 +71,7 @@ int main(int argc, char **argv)
 	char err[CAN_PORT_ERR_MAX];
 	if (can_hub_open(&h, argv[1], err) < 0) {
 		fprintf(stderr, "canhub: %s\n", err);
-		return 2;
+		return 1;
 	}
 	while (!stop) {
 		int rc = can_hub_run(&h, 200);

@@ -27,8 +27,8 @@
 
 #if !defined(RIGSIM_BIN) || !defined(RTLOOP_BIN) || !defined(XBEED_BIN) ||                       \
 	!defined(STEPPERD_BIN) || !defined(SERVOD_BIN) || !defined(LOADCELLD_BIN) ||             \
-	!defined(RTCTL_BIN) || !defined(RIGTUNE_BIN) || !defined(RIGFIT_BIN)
-#error "tests/cli/cli_tests.mk passes every program's path (RIGSIM_BIN ... RIGFIT_BIN)"
+	!defined(RTCTL_BIN) || !defined(RIGTUNE_BIN) || !defined(RIGFIT_BIN) || !defined(CANHUB_BIN)
+#error "tests/cli/cli_tests.mk passes every program's path (RIGSIM_BIN ... CANHUB_BIN)"
 #endif
 
 struct cli_fx cx = {
@@ -37,10 +37,10 @@ struct cli_fx cx = {
 	.f_null = "/dev/null",
 };
 const char *const cli_names[NPROGS] = { "rigsim", "rtloop", "xbeed", "stepperd", "servod",
-					"loadcelld", "rtctl", "rigtune", "rigfit" };
+					"loadcelld", "rtctl", "rigtune", "rigfit", "canhub" };
 const char *const cli_paths[NPROGS] = { RIGSIM_BIN, RTLOOP_BIN, XBEED_BIN, STEPPERD_BIN,
 					SERVOD_BIN, LOADCELLD_BIN, RTCTL_BIN, RIGTUNE_BIN,
-					RIGFIT_BIN };
+					RIGFIT_BIN, CANHUB_BIN };
 
 /* ---- running one invocation ---- */
 
@@ -323,7 +323,7 @@ static void path_in(char *dst, const char *name)
 int cli_setup(void **state)
 {
 	(void)state;
-	for (int i = 0; i < 9; i++)
+	for (int i = 0; i < NPROGS; i++)
 		assert_non_null(realpath(cli_paths[i], cx.bin[i]));
 	cx.inst = tu_instance("abuse");
 	snprintf(cx.set_inst, sizeof cx.set_inst, "bus.instance=%s", cx.inst);

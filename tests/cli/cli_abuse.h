@@ -33,7 +33,7 @@ enum want {
 };
 enum { F_NOBODY = 1 }; /* run as nobody (an unreadable file means something) */
 
-enum { RIGSIM, RTLOOP, XBEED, STEPPERD, SERVOD, LOADCELLD, RTCTL, RIGTUNE, RIGFIT, NPROGS };
+enum { RIGSIM, RTLOOP, XBEED, STEPPERD, SERVOD, LOADCELLD, RTCTL, RIGTUNE, RIGFIT, CANHUB, NPROGS };
 extern const char *const cli_names[NPROGS]; /* argv[0] and the stderr prefix */
 extern const char *const cli_paths[NPROGS]; /* as the build gives them */
 

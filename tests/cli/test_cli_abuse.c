@@ -1,6 +1,6 @@
 /*
- * test_cli_abuse.c - rigsim and the daemons (rtloop, xbeed, stepperd,
- * servod, loadcelld) given bad command lines and bad files (issue 9, "Bad
+ * test_cli_abuse.c - rigsim, the daemons (rtloop, xbeed, stepperd,
+ * servod, loadcelld) and canhub given bad command lines and bad files (issue 9, "Bad
  * input"), and the checks themselves shown to catch a broken program. The
  * other programs are test_cli_abuse_rtctl.c (every rtctl verb) and
  * test_cli_abuse_tune_fit.c (rigtune, rigfit); all three judge every
@@ -230,6 +230,29 @@ static void test_rigsim(void **state)
 	cli_verdict("rigsim", f0, i0);
 }
 
+/* canhub takes one socket path; a valid one serves until SIGTERM (that
+ * run is test_canhub_proc's), so only the refusals are here. */
+static void test_canhub(void **state)
+{
+	(void)state;
+	int f0 = cx.failures, i0 = cx.invocations;
+	const int p = CANHUB;
+	T0(W_USAGE, 0, p);
+	T(W_VALID, 0, p, "--help");
+	const char *bad[] = { "", "--bogus", "--help=yes", "-x", cx.big, cx.big_dash, cx.big_path,
+			      cx.bytes, cx.esc, cx.bad_utf8 };
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+		T(W_USAGE, 0, p, bad[i]);
+	T(W_USAGE, 0, p, "a.sock", "b.sock");
+	T(W_USAGE, 0, p, "--help", "x");
+	/* paths it cannot listen on: a runtime failure */
+	T(W_FAIL, 0, p, cx.f_nodir);
+	T(W_FAIL, 0, p, cx.f_dir);
+	T(W_FAIL, 0, p, cx.f_fifo);
+	T(W_FAIL, 0, p, cx.f_null);
+	cli_verdict("canhub", f0, i0);
+}
+
 /* The checks themselves can fail: a program that exits 0, says nothing,
  * echoes, prints an escape sequence or hangs is caught (run through sh,
  * which stands in for a broken program). */
@@ -267,6 +290,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_checks_can_fail), cmocka_unit_test(test_daemons),
 		cmocka_unit_test(test_rtloop),		cmocka_unit_test(test_rigsim),
+		cmocka_unit_test(test_canhub),
 	};
 	int rc = cmocka_run_group_tests(tests, cli_setup, cli_teardown);
 	print_message("test_cli_abuse: %d invocations in all\n", cx.invocations);
