@@ -131,10 +131,11 @@ static void test_stickslip_scenario(void **state)
 	load_sim_ini(NULL, 0);
 	static struct offline_result r;
 	run("config/scenarios/stickslip.scn", NULL, &r);
-	assert_int_equal(r.nphases, 3);
+	assert_int_equal(r.nphases, 4);
 	assert_int_equal(r.refused, 0);
 	assert_int_equal(r.trips, 0);
-	const struct offline_phase *slow = &r.phases[0], *fast = &r.phases[2];
+	const struct offline_phase *onset = &r.phases[0], *slow = &r.phases[1], *fast = &r.phases[3];
+	assert_string_equal(onset->name, "onset");
 	assert_string_equal(fast->name, "wob-300rpm");
 	printf("100 RPM: sss %.3f (end %.3f, max %.3f), stuck %.2f s, reversed %.2f s, windup "
 	       "%.1f deg, %llu contacts\n",
@@ -144,15 +145,19 @@ static void test_stickslip_scenario(void **state)
 	       fast->sss_end, fast->sss_max, fast->stuck_s);
 	assert_string_equal(slow->name, "wob-100rpm");
 	/* developed stick-slip: the bit sticks and reverses, over and over,
-	 * the spring winds into its end stop, the severity peaks above 1 */
+	 * the spring winds into its end stop, the severity is above 1 (every
+	 * window inside the phase on average, the last one, the largest) and
+	 * above the onset's */
 	assert_true(fabs(slow->omega2.mean * 60 / (2 * M_PI) - 100) < 5);
 	assert_true(fabs(slow->wob.mean - 50) < 5);
 	assert_true(slow->stuck_s > 3.0);
 	assert_true(slow->reversed_s > 0.5);
 	assert_true(slow->windup_max_rad > 0.98 * 2 * M_PI / 3);
 	assert_true(slow->stop_contacts > 20);
+	assert_true(slow->sss.mean > 1.0);
+	assert_true(slow->sss_end > 1.0);
 	assert_true(slow->sss_max > 1.0);
-	assert_true(slow->sss.mean > 0.9);
+	assert_true(onset->sss.mean < slow->sss.mean);
 	/* none at 300 RPM: the bit never stops and the oscillation decays */
 	assert_true(fabs(fast->omega2.mean * 60 / (2 * M_PI) - 300) < 10);
 	assert_true(fast->stuck_s == 0);
