@@ -12,12 +12,14 @@
  * by the error mask only (and the kernel's error filters), through a hub
  * client too. Receive stamps across a wall-clock step and a late read
  * without one (can_port_stamp_to_mono) and the reopening back-off
- * (can_backoff). SocketCAN: runs on vcan0 where the kernel has it, and
- * says why it skips where not. The interface's state (down, gone) as the
+ * (can_backoff). SocketCAN: on a vcan interface the test creates (or an
+ * existing vcan0) where the kernel has it, and says why it skips where
+ * not. The interface's state (down, gone) as the
  * hub plays it: test_can_iface.c.
  */
 #include <errno.h>
 #include <linux/can/error.h>
+#include <net/if.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <string.h>
@@ -29,6 +31,7 @@
 #include "drivers/can/can_port.h"
 #include "tests/testutil.h"
 #include "tests/can/can_testlib.h"
+#include "tests/can/vcan_make.h"
 
 static void test_error_frames(void **state)
 {
@@ -313,24 +316,60 @@ static void test_open_errors(void **state)
 	assert_non_null(strstr(err, "filters, at most"));
 }
 
+/* SocketCAN itself, on a vcan interface of the test's own (created over
+ * rtnetlink, deleted after), or on an existing vcan0 where it cannot make
+ * one: frames relayed to the other sockets in order, the kernel's receive
+ * filters, receive stamps on the monotonic clock, and the interface's state
+ * as the kernel reports it to a raw socket (down: ENETDOWN, unregistered:
+ * ENODEV; what the hub plays in test_can_iface.c). */
 static void test_socketcan_on_vcan(void **state)
 {
 	(void)state;
-	struct can_port a, b;
-	char err[CAN_PORT_ERR_MAX];
-	if (can_port_open(&a, "vcan0", NULL, 0, err) < 0) {
-		printf("skipped: SocketCAN on vcan0 is not available here: %s\n", err);
+	char name[IFNAMSIZ], made_err[CAN_PORT_ERR_MAX], err[CAN_PORT_ERR_MAX];
+	snprintf(name, sizeof name, "rtvcan%d", (int)(getpid() % 100000));
+	bool own = vcan_create(name, made_err, sizeof made_err) == 0;
+	if (!own)
+		snprintf(name, sizeof name, "vcan0");
+	struct can_port a, b, c;
+	if (can_port_open(&a, name, NULL, 0, err) < 0) {
+		printf("skipped: SocketCAN is not available here: %s; and %s\n", made_err, err);
 		assert_non_null(strstr(err, "vcan0"));
 		skip();
 	}
-	assert_int_equal(can_port_open(&b, "vcan0", NULL, 0, err), 0);
-	struct can_frame f = { .can_id = 0x123, .len = 2, .data = { 0xAB, 0xCD } }, g;
+	const struct can_filter only_123 = { .can_id = 0x123, .can_mask = CAN_SFF_MASK };
+	assert_int_equal(can_port_open(&b, name, &only_123, 1, err), 0);
+	assert_int_equal(can_port_open(&c, name, NULL, 0, err), 0);
+	int64_t t0 = ct_mono_ns();
+	const struct can_frame f1 = { .can_id = 0x124, .len = 1, .data = { 0x01 } };
+	const struct can_frame f2 = { .can_id = 0x123, .len = 2, .data = { 0xAB, 0xCD } };
+	assert_int_equal(can_port_send(&a, &f1), 0);
+	assert_int_equal(can_port_send(&a, &f2), 0);
+	struct can_frame g;
 	int64_t ts;
-	assert_int_equal(can_port_send(&a, &f), 0);
+	/* c: both, in order, stamped between the send and the read */
+	assert_int_equal(ct_recv_wait(&c, &g, &ts), 1);
+	assert_int_equal(g.can_id, 0x124);
+	assert_true(ts >= t0 && ts <= ct_mono_ns());
+	assert_int_equal(ct_recv_wait(&c, &g, &ts), 1);
+	assert_int_equal(g.can_id, 0x123);
+	assert_memory_equal(g.data, f2.data, 2);
+	/* b: the kernel's filter passed 0x123 only */
 	assert_int_equal(ct_recv_wait(&b, &g, &ts), 1);
 	assert_int_equal(g.can_id, 0x123);
+	assert_int_equal(ct_recv_rc(&b, &g), 0);
+	/* a: not its own frames (CAN_RAW_RECV_OWN_MSGS off) */
+	assert_int_equal(ct_recv_rc(&a, &g), 0);
+	if (own) {
+		assert_int_equal(vcan_set_up(name, false, err, sizeof err), 0);
+		assert_int_equal(ct_recv_wait(&c, &g, &ts), -ENETDOWN);
+		assert_int_equal(vcan_delete(name, err, sizeof err), 0);
+		assert_int_equal(ct_recv_wait(&b, &g, &ts), -ENODEV);
+	} else {
+		printf("(on the existing vcan0: %s; its state left alone)\n", made_err);
+	}
 	can_port_close(&a);
 	can_port_close(&b);
+	can_port_close(&c);
 }
 
 int main(void)
