@@ -11,7 +11,12 @@
 #   cfg   the configuration loader and the scenario reader
 #   sock  the control socket's request parser, then request sessions through
 #         rtloop's request handling to a real controller
-# Corpora start from tests/fuzz/corpus/<target>/ and grow in $(BUILD)/fuzz/;
+# Corpora start from tests/fuzz/corpus/<target>/ (xbee: Digi's vectors and
+# the frames of every receive type, escaping, resynchronisation and bad
+# payloads; can: one frame of each protocol; sock: request lines) plus, for
+# cfg, the shipped configuration and scenarios (config/) and the malformed
+# files of test_cfg_corpus (tests/cfg/corpus/), read in place; they grow in
+# $(BUILD)/fuzz/;
 # a finding is kept in $(BUILD)/fuzz/artifacts/ (add it to the corpus with
 # its fix). Run from the top of the tree (sock reads config/sim.ini).
 
@@ -36,6 +41,7 @@ FUZZ_sock_SRC := tests/fuzz/fuzz_sock.c $(sort rtloop/sock_parse.c rtloop/rtloop
 	rtloop/rtloop_schema.c $(PLANT_SRC) $(CONTROL_SRC) $(RIGSIM_SRC))
 FUZZ_sock_LIBS := -linih -lm
 FUZZ_TARGETS := xbee can cfg sock
+FUZZ_cfg_SEEDS := config tests/cfg/corpus
 
 $(FUZZ_DIR)/fuzz_%: FORCE_FUZZ
 	@mkdir -p $(@D)
@@ -60,7 +66,8 @@ define fuzz_run
 	t0=$$(date +%s.%N); \
 	$(FUZZ_DIR)/fuzz_$(1) $(2) -print_final_stats=1 \
 		-artifact_prefix=$(FUZZ_DIR)/artifacts/$(1)- \
-		$(FUZZ_DIR)/corpus-$(1) tests/fuzz/corpus/$(1) > $(FUZZ_DIR)/fuzz_$(1).log 2>&1; \
+		$(FUZZ_DIR)/corpus-$(1) $(or $(FUZZ_$(1)_SEEDS),tests/fuzz/corpus/$(1)) \
+		> $(FUZZ_DIR)/fuzz_$(1).log 2>&1; \
 	rc=$$?; \
 	grep -E 'stat::number_of_executed_units|stat::average_exec_per_sec|ERROR|SUMMARY|check failed|Done' \
 		$(FUZZ_DIR)/fuzz_$(1).log; \
