@@ -1,6 +1,8 @@
 /*
  * test_ctl_supervisor.c - the supervisor's logic: every trip cause from a
- * nominal state (table-driven: the cause alone, recorded with its values),
+ * nominal state (table-driven: the cause alone, recorded with its values;
+ * the WOB cause from both sides of its band), the WOB band's edges and the
+ * load cell it is judged on,
  * the mode gate (which losses trip where), directional limits, priority of
  * simultaneous causes, reset refusals, end-stop contact counting with
  * hysteresis, and the trip log ring.
@@ -68,6 +70,10 @@ static void c_wob_hi(struct ctl_sup_in *in, struct ctl_params *p)
 {
 	in->wob_n = p->safety.wob_trip_max_n + 0.1;
 }
+static void c_wob_lo(struct ctl_sup_in *in, struct ctl_params *p)
+{
+	in->wob_n = p->safety.wob_trip_min_n - 0.1; /* tension: pulling on the rock */
+}
 static void c_tob(struct ctl_sup_in *in, struct ctl_params *p)
 {
 	in->tob_nm = -(p->safety.tob_trip_max_nm + 0.01); /* |TOB| */
@@ -109,6 +115,7 @@ static const struct cause_case cases[] = {
 	{ CTL_CAUSE_LIMIT_UPPER, c_upper },
 	{ CTL_CAUSE_TRAVEL, c_travel },
 	{ CTL_CAUSE_WOB, c_wob_hi },
+	{ CTL_CAUSE_WOB, c_wob_lo },
 	{ CTL_CAUSE_TOB, c_tob },
 	{ CTL_CAUSE_TOP_SPEED, c_speed },
 	{ CTL_CAUSE_WINDUP, c_windup },
@@ -124,11 +131,21 @@ static const struct cause_case cases[] = {
 };
 
 /* Every cause: alone it trips, it is the recorded cause, the record holds
- * the cycle's values, it has a name and a sentence. */
+ * the cycle's values, it has a name and a sentence. WOB has two cases, above
+ * its maximum and below its minimum. */
 static void test_every_cause_trips(void **state)
 {
 	(void)state;
-	assert_int_equal(sizeof cases / sizeof cases[0], CTL_CAUSE_COUNT - 1);
+	/* the table covers every cause but NONE, each once, WOB twice */
+	for (int c = CTL_CAUSE_NONE + 1; c < CTL_CAUSE_COUNT; c++) {
+		int n = 0;
+		for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+			n += cases[i].cause == (enum ctl_cause)c;
+		if (n != (c == CTL_CAUSE_WOB ? 2 : 1))
+			print_error("cause %s has %d cases\n", ctl_cause_name((enum ctl_cause)c), n);
+		assert_int_equal(n, c == CTL_CAUSE_WOB ? 2 : 1);
+	}
+	assert_int_equal(sizeof cases / sizeof cases[0], CTL_CAUSE_COUNT);
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		struct ctl_params p = P;
 		struct ctl_sup_in in = nominal();
@@ -163,6 +180,58 @@ static void test_every_cause_trips(void **state)
 		/* latched: the same condition again does not record a second trip */
 		assert_false(ctl_supervisor_step(&s, &p.safety, &in, &alarms));
 		assert_int_equal(s.ntrips, 1);
+	}
+}
+
+/* The WOB band [wob_trip_min_n, wob_trip_max_n] is closed: its edges do not
+ * trip, the next double outside either edge trips as CTL_CAUSE_WOB in every
+ * mode (a value cause, gated nowhere); a load cell that is not fresh cannot
+ * judge it (ctl_supervisor_conditions): no WOB condition however far out,
+ * only the channel's own loss. */
+static void test_wob_band_both_sides(void **state)
+{
+	(void)state;
+	const double lo = P.safety.wob_trip_min_n, hi = P.safety.wob_trip_max_n;
+	assert_true(lo < 0.0 && hi > 0.0);
+	const struct {
+		double wob_n;
+		bool trips;
+	} t[] = {
+		{ lo, false },
+		{ nextafter(lo, -INFINITY), true },
+		{ lo - 1000.0, true },
+		{ hi, false },
+		{ nextafter(hi, INFINITY), true },
+	};
+	for (int m = 0; m < CTL_MODE_COUNT; m++) {
+		for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+			struct ctl_sup_in in = nominal();
+			in.mode = (enum ctl_mode)m;
+			in.wob_n = t[i].wob_n;
+			struct ctl_supervisor s;
+			ctl_supervisor_init(&s);
+			uint32_t alarms = 0;
+			const bool tripped = ctl_supervisor_step(&s, &P.safety, &in, &alarms);
+			if (tripped != t[i].trips)
+				print_error("mode %d, WOB %.17g N: tripped %d, want %d\n", m,
+					    t[i].wob_n, tripped, t[i].trips);
+			assert_int_equal(tripped, t[i].trips);
+			assert_int_equal(s.raw, t[i].trips ? CTL_CAUSE_BIT(CTL_CAUSE_WOB) : 0);
+			if (t[i].trips)
+				assert_int_equal(s.cause, CTL_CAUSE_WOB);
+		}
+		const enum ctl_fresh lost[] = { CTL_STALE, CTL_DEAD };
+		for (size_t j = 0; j < 2; j++) {
+			struct ctl_sup_in in = nominal();
+			in.mode = (enum ctl_mode)m;
+			in.wob_n = lo - 1000.0;
+			in.chan[CTL_CHAN_LOADCELL] = lost[j];
+			const enum ctl_cause own = lost[j] == CTL_DEAD
+							   ? ctl_cause_dead(CTL_CHAN_LOADCELL)
+							   : ctl_cause_stale(CTL_CHAN_LOADCELL);
+			assert_int_equal(ctl_supervisor_conditions(&P.safety, &in, false),
+					 CTL_CAUSE_BIT(own));
+		}
 	}
 }
 
@@ -429,6 +498,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_every_cause_trips),
+		cmocka_unit_test(test_wob_band_both_sides),
 		cmocka_unit_test(test_gate_by_mode),
 		cmocka_unit_test(test_limits_are_directional),
 		cmocka_unit_test(test_priority),
