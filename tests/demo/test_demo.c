@@ -3,9 +3,9 @@
  * a 60 s feedback phase instead of mitigation.scn's 60 + 60): the whole
  * emulated rig comes up, rigtune's design is applied, stick-slip is present
  * under WOB control (the phase's SSS, the mean of its 5 s windows, above
- * 0.8) and the feedback removes it (the SSS of the phase's last window
- * below 0.2; the phase's mean, which includes the windows across the
- * switch, below 0.3), no trip, every process alive throughout and stopping
+ * 0.8) and the feedback removes it (the phase's SSS, the mean of its
+ * windows, those across the switch included, below 0.2, and its last
+ * window's too), no trip, every process alive throughout and stopping
  * with status 0, the recording complete (no record lost, no writer dead or
  * restarted; no gap longer than the widened windows), the plots written.
  *
@@ -81,8 +81,8 @@ static void test_short_demo(void **state)
 		      "window %.3f); trips %d, %d\n",
 		      wob_sss, wob_e, fb_sss, fb_e, wob_trips, fb_trips);
 	assert_true(wob_sss > 0.8);
+	assert_true(fb_sss < 0.2);
 	assert_true(fb_e < 0.2);
-	assert_true(fb_sss < 0.3);
 	assert_int_equal(wob_trips + fb_trips, 0);
 	const char *rec = strstr(out, "demo: recording: 0 notes of lost records");
 	assert_non_null(rec);
