@@ -12,8 +12,9 @@ const char *dda_params_check(const struct dda_params *p)
 		return "step size must be a positive length";
 	if (!(p->v_max_m_s > 0) || !(p->a_max_m_s2 > 0))
 		return "speed and acceleration limits must be positive";
-	if (p->tick_ns <= 0 || p->pulse_ns < 0 || p->dir_setup_ns < 0)
-		return "tick must be positive, pulse width and direction setup not negative";
+	if (p->tick_ns <= 0 || p->pulse_ns < 0 || p->dir_setup_ns < 0 || p->dir_hold_ns < 0)
+		return "tick must be positive, pulse width and direction setup and hold not "
+		       "negative";
 	double ticks = ceil((double)p->pulse_ns / (double)p->tick_ns);
 	double max_rate = 1e9 / (2.0 * (ticks < 1 ? 1 : ticks) * (double)p->tick_ns);
 	if (p->v_max_m_s / p->step_m > max_rate)
@@ -33,6 +34,7 @@ void dda_init(struct dda *d, const struct dda_params *p, int64_t pos_steps)
 	if (d->pulse_ticks < 1)
 		d->pulse_ticks = 1;
 	d->setup_ticks = ticks_for(p->dir_setup_ns, p->tick_ns);
+	d->hold_ticks = ticks_for(p->dir_hold_ns, p->tick_ns);
 }
 
 void dda_halt(struct dda *d)
@@ -59,10 +61,13 @@ void dda_tick(struct dda *d, double v_cmd, struct dda_out *o)
 		d->v_m_s = v_cmd;
 
 	/* direction: only while STEP was already low in the previous tick (so
-	 * DIR never moves at a STEP edge); a reversal empties the phase (the
-	 * partial step belonged to the other direction) */
+	 * DIR never moves at a STEP edge) and the hold since the last rising
+	 * edge is over; a reversal empties the phase (the partial step
+	 * belonged to the other direction) */
+	if (d->hold_left)
+		d->hold_left--;
 	bool want_feed = d->v_m_s > 0 ? true : d->v_m_s < 0 ? false : d->dir_feed;
-	if (want_feed != d->dir_feed && !d->step_level) {
+	if (want_feed != d->dir_feed && !d->step_level && !d->hold_left) {
 		d->dir_feed = want_feed;
 		d->setup_left = d->setup_ticks + 1; /* this tick's decrement below */
 		d->phase = 0;
@@ -87,6 +92,7 @@ void dda_tick(struct dda *d, double v_cmd, struct dda_out *o)
 			d->phase -= 1.0;
 			d->step_level = true;
 			d->high_left = d->pulse_ticks;
+			d->hold_left = d->hold_ticks;
 			d->pos_steps += d->dir_feed ? 1 : -1;
 		} else if (d->phase >= 2.0) {
 			/* more than a step behind: the pulse timing cannot keep up */

@@ -12,8 +12,9 @@
  *    at least as long before the next pulse: the step rate never exceeds
  *    1 / (2 * pulse ticks) whatever the command;
  *  - DIR changes only when STEP has been low since the previous tick (never
- *    at a STEP edge), and no STEP rising edge comes within dir_setup_ns of
- *    a DIR change;
+ *    at a STEP edge) and dir_hold_ns have passed since the last STEP rising
+ *    edge (the edge the driver latches DIR on), and no STEP rising edge
+ *    comes within dir_setup_ns of a DIR change;
  *  - pos_steps counts every rising edge, + in the feed direction: it is
  *    where the carriage is, in microsteps, if no step was lost;
  *  - no allocation, no system call, bounded time: RT-safe.
@@ -31,11 +32,12 @@ struct dda_params {
 	int64_t tick_ns;      /* pulse thread period */
 	int64_t pulse_ns;     /* minimum STEP high (and low) time */
 	int64_t dir_setup_ns; /* minimum DIR-to-STEP setup time */
+	int64_t dir_hold_ns;  /* minimum STEP-rising-to-DIR hold time */
 };
 
 struct dda {
 	struct dda_params p;
-	uint32_t pulse_ticks, setup_ticks;
+	uint32_t pulse_ticks, setup_ticks, hold_ticks;
 	double v_m_s;         /* current velocity, + toward the rock */
 	double phase;         /* fraction of a step accumulated, 0..1 */
 	bool dir_feed;        /* DIR level: true = feed direction */
@@ -43,6 +45,7 @@ struct dda {
 	uint32_t high_left;   /* ticks STEP stays high */
 	uint32_t low_left;    /* ticks STEP must stay low */
 	uint32_t setup_left;  /* ticks before a STEP may rise after a DIR change */
+	uint32_t hold_left;   /* ticks before DIR may change after a STEP rise */
 	int64_t pos_steps;
 	uint64_t late_steps;  /* steps due while a pulse or setup was running */
 };

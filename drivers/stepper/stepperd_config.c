@@ -33,6 +33,7 @@ static int check(struct stepperd_config *c, const char *path, const char *const 
 			.tick_ns = llround(p->tick_s * 1e9),
 			.pulse_ns = llround(p->pulse_s * 1e9),
 			.dir_setup_ns = llround(p->dir_setup_s * 1e9),
+			.dir_hold_ns = llround(p->dir_hold_s * 1e9),
 		},
 		.enable_active_low = p->enable_active_low,
 		.dir_feed_high = p->dir_feed_high,

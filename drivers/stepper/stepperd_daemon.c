@@ -228,8 +228,10 @@ static int main_loop(struct daemon *d)
 	const struct stepperd_config *c = d->cfg;
 	stepperd_cmd_init(&d->cmd, c->off.rtl.bus.instance, c->off.stepperd.attach_timeout_s,
 			  rt_now_ns());
-	/* the stop: the generator at rest for this long (a last pulse, DIR setup) */
-	const int64_t settle_ns = 2 * (2 * c->pulse.dda.pulse_ns + c->pulse.dda.dir_setup_ns) +
+	/* the stop: the generator at rest for this long (a last pulse, DIR
+	 * hold and setup) */
+	const int64_t settle_ns = 2 * (2 * c->pulse.dda.pulse_ns + c->pulse.dda.dir_hold_ns +
+				       c->pulse.dda.dir_setup_ns) +
 				  2 * c->pulse.publish_ns + 5000000;
 	bool stopping = false;
 	int64_t deadline = 0, rest_since = 0;

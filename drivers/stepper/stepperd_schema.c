@@ -45,6 +45,8 @@ static const struct cfg_key keys[] = {
 	ROW_D(tick_s, "0.0001", "s", 2e-5, 0.01, "pulse thread period (the step generator's tick)"),
 	ROW_D(pulse_s, "5e-6", "s", 1e-7, 0.01, "minimum STEP high time (and low time)"),
 	ROW_D(dir_setup_s, "5e-6", "s", 0, 0.01, "minimum time from a DIR change to a STEP edge"),
+	ROW_D(dir_hold_s, "5e-6", "s", 0, 0.01,
+	      "minimum time from a STEP rising edge to a DIR change (the driver's DIR hold)"),
 	ROW_D(v_max_m_s, "0.002", "m/s", 1e-7, 0.1, "feed speed limit"),
 	ROW_D(a_max_m_s2, "0.1", "m/s^2", 1e-6, 100, "feed acceleration limit"),
 	ROW_D(cmd_stale_s, "0.05", "s", 0.001, 10,

@@ -37,6 +37,7 @@ struct stepperd_params {
 	double tick_s;            /* pulse thread period */
 	double pulse_s;           /* minimum STEP high and low time */
 	double dir_setup_s;       /* minimum DIR-to-STEP setup time */
+	double dir_hold_s;        /* minimum STEP-rising-to-DIR hold time */
 	double v_max_m_s;         /* feed speed limit */
 	double a_max_m_s2;        /* feed acceleration limit */
 	double cmd_stale_s;       /* cmd older than this: the feed is stopped */

@@ -15,6 +15,6 @@ $(OBJ)/tests/stepperd/sd_rig.o: CPPFLAGS += -DSTEPPERD_BIN='"$(STEPPERD)"'
 TESTS += test_stepperd_daemon
 
 # The libgpiod path (skipped without a chip) and the refusals before start.
-$(eval $(call test_prog,test_stepperd_hw,tests/stepperd/test_stepperd_hw.c $(SD_RIG),$(LIBGPIOPORT),$(GPIO_LDLIBS) -lm))
+$(eval $(call test_prog,test_stepperd_hw,tests/stepperd/test_stepperd_hw.c tests/stepperd/gpio_sim.c $(SD_RIG),$(LIBGPIOPORT),$(GPIO_LDLIBS) -lm))
 $(TESTBIN)/test_stepperd_hw: | $(STEPPERD)
 TESTS += test_stepperd_hw

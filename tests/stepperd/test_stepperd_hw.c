@@ -1,9 +1,10 @@
 /*
  * test_stepperd_hw.c - stepperd's libgpiod path and what it refuses before
  * it starts:
- *  - where a GPIO chip exists (/dev/gpiochip*, e.g. gpio-sim), its lines are
- *    opened through gpio_port_open_hw and driven; here there is none, so
- *    the case is skipped with the reason printed;
+ *  - on a gpio-sim chip the test creates (never a chip that drives
+ *    hardware), the lines are opened through gpio_port_open_hw, the outputs
+ *    read back and the limit inputs driven; here the kernel has no gpio-sim
+ *    (nor configfs), so the case is skipped with the reason printed;
  *  - gpio_port_open_hw on a missing chip fails with a message naming the
  *    chip and the fix, and stepperd with gpio = hw exits 1 with it;
  *  - virtual without rigsim: exit 1 after stepperd.attach_timeout_s,
@@ -13,13 +14,13 @@
  *    name the override; --help and --dump-config exit 0.
  */
 #include <errno.h>
-#include <glob.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "drivers/stepper/gpio_port.h"
+#include "tests/stepperd/gpio_sim.h"
 #include "tests/stepperd/sd_rig.h"
 #include "tests/testutil.h"
 
@@ -31,32 +32,50 @@ static int run(const char *const *argv)
 	return st >= 0 && WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-static void test_real_chip_lines(void **state)
+/* The libgpiod lines on a gpio-sim chip the test makes (never on a chip
+ * that drives hardware: a rig PC's gpiochip0 carries the stepper and
+ * more): outputs at their initial levels, then every pattern of STEP, DIR
+ * and ENABLE read back through the chip's sysfs; the limit inputs, active
+ * low, follow the pulls the test applies. */
+static void test_gpio_sim_lines(void **state)
 {
 	(void)state;
-	glob_t g;
-	if (glob("/dev/gpiochip*", 0, NULL, &g) != 0) {
-		printf("SKIP: no /dev/gpiochip* on this machine (no GPIO hardware, no gpio-sim "
-		       "module): the libgpiod lines cannot be exercised here\n");
+	struct gpio_sim sim;
+	char why[512];
+	if (gpio_sim_create(&sim, 8, why, sizeof why) < 0) {
+		printf("SKIP: the libgpiod lines cannot be exercised here: %s\n", why);
 		skip();
 	}
 	struct gpio_hw_cfg cfg = { .step = 0, .dir = 1, .enable = 2, .limit_lower = 3,
-				   .limit_upper = 4, .limits_bias = GPIO_BIAS_PULL_UP };
-	snprintf(cfg.chip, sizeof cfg.chip, "%s", g.gl_pathv[0]);
-	globfree(&g);
+				   .limit_upper = 4, .limits_active_low = true,
+				   .limits_bias = GPIO_BIAS_PULL_UP, .initial_out = GPIO_OUT_ENABLE };
+	snprintf(cfg.chip, sizeof cfg.chip, "%s", sim.chip_path);
 	struct gpio_port p;
 	char err[GPIO_ERR_MAX];
-	if (gpio_port_open_hw(&p, &cfg, "rtrig-test", err) < 0)
+	if (gpio_port_open_hw(&p, &cfg, "rtrig-test", err) < 0) {
+		gpio_sim_destroy(&sim);
 		fail_msg("%s", err);
-	assert_non_null(strstr(p.desc, "limits bias pull-up"));
-	uint32_t in;
-	for (uint32_t i = 0; i < 64; i++) {
-		assert_int_equal(gpio_port_set(&p, i & 7u, 0), 0);
-		assert_int_equal(p.last_out, i & 7u);
-		assert_int_equal(gpio_port_get(&p, &in), 0);
-		assert_int_equal(in & ~3u, 0);
 	}
+	assert_non_null(strstr(p.desc, "limits bias pull-up"));
+	int bad = 0;
+	bad += gpio_sim_value(&sim, 0) != 0 || gpio_sim_value(&sim, 1) != 0 ||
+	       gpio_sim_value(&sim, 2) != 1;
+	for (uint32_t i = 0; i < 64; i++) {
+		uint32_t o = i & 7u;
+		bad += gpio_port_set(&p, o, 0) != 0;
+		for (unsigned l = 0; l < 3; l++)
+			bad += gpio_sim_value(&sim, l) != (int)((o >> l) & 1u);
+	}
+	/* limits: pulled up (the bias) = open; pulled down = hit */
+	uint32_t in = 0xff;
+	bad += gpio_port_get(&p, &in) != 0 || in != 0;
+	bad += gpio_sim_pull(&sim, 3, false) != 0;
+	bad += gpio_port_get(&p, &in) != 0 || in != GPIO_IN_LIMIT_LOWER;
+	bad += gpio_sim_pull(&sim, 4, false) != 0 || gpio_sim_pull(&sim, 3, true) != 0;
+	bad += gpio_port_get(&p, &in) != 0 || in != GPIO_IN_LIMIT_UPPER;
 	gpio_port_close(&p);
+	gpio_sim_destroy(&sim);
+	assert_int_equal(bad, 0);
 }
 
 static void test_missing_chip_is_a_clear_error(void **state)
@@ -183,7 +202,7 @@ int main(void)
 {
 	tu_filter_from_env();
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_real_chip_lines),
+		cmocka_unit_test(test_gpio_sim_lines),
 		cmocka_unit_test(test_missing_chip_is_a_clear_error),
 		cmocka_unit_test(test_virtual_without_rigsim_names_it),
 		cmocka_unit_test(test_config_errors_exit_2),
