@@ -6,10 +6,14 @@
 
 #include "tools/rigsim/offline_plateaus.h"
 
-int plateaus_write_csv(FILE *f, const struct ctl_plateau *p, size_t n, const char *source)
+int plateaus_write_csv(FILE *f, const struct ctl_plateau *p, size_t n, const char *source,
+		       const char *coupling)
 {
-	if (fprintf(f, "# sweep plateaus from %s; SI units in column names\n%s\n", source,
-		    PLATEAU_CSV_COLUMNS) < 0)
+	if (fprintf(f, "# sweep plateaus from %s; SI units in column names\n", source) < 0)
+		return -1;
+	if (coupling && fprintf(f, "# " PLATEAU_CSV_COUPLING_KEY " = %s\n", coupling) < 0)
+		return -1;
+	if (fprintf(f, "%s\n", PLATEAU_CSV_COLUMNS) < 0)
 		return -1;
 	for (size_t i = 0; i < n; i++) {
 		const struct ctl_plateau *q = &p[i];

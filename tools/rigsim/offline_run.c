@@ -271,7 +271,9 @@ int offline_run(const struct offline_config *c, const struct scn *s,
 	size_t nplat = 0;
 	const struct ctl_plateau *plat = ctl_controller_sweep_table(L.ctl, &nplat);
 	r->plateaus = (uint32_t)nplat;
-	if (o->plateaus && plateaus_write_csv(o->plateaus, plat, nplat, source) < 0)
+	if (o->plateaus &&
+	    plateaus_write_csv(o->plateaus, plat, nplat, source,
+			       c->plant.sim.coupling == PLANT_COUPLING_RIGID ? "rigid" : "spring") < 0)
 		goto write_error;
 	rc = 0;
 	goto out;

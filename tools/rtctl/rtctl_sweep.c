@@ -151,7 +151,11 @@ static int write_table(const struct rtctl *x, const char *out, const struct ctl_
 	}
 	char src[200];
 	snprintf(src, sizeof src, "rtctl sweep on the live rig (instance %s)", x->instance);
-	int rc = plateaus_write_csv(f, t, n, src);
+	/* no coupling line: the spring or the rigid coupling mounted on the
+	 * rig is not in the bus's data, and the configuration's plant.coupling
+	 * describes the emulator's model, not the hardware (rigfit judges each
+	 * plateau's steadiness from its speed std either way) */
+	int rc = plateaus_write_csv(f, t, n, src, NULL);
 	if ((out ? fclose(f) : fflush(f)) != 0)
 		rc = -1;
 	if (rc < 0)
