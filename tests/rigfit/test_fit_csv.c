@@ -2,7 +2,8 @@
  * test_fit_csv.c - rigfit's CSV reader and column mapping, and the
  * program's refusals: a missing column, a bad number, an empty file, a
  * short row, a duplicate column, a file with only comments, binary data,
- * each with "file:line: column NAME: ..."; mappings with units converted
+ * each with "file:line: column NAME: ..."; the comments before the header
+ * kept and "# KEY = VALUE" found in them; mappings with units converted
  * to SI and bad mappings refused; and through the binary, the exit status
  * (0 ok, 1 no usable data, 2 usage or input error), --help on every verb,
  * the output path judged before any work by every verb, and a plot
@@ -115,6 +116,34 @@ static void test_reader_reads(void **state)
 	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), 0);
 	assert_int_equal(t.nrows, 0);
 	assert_null(t.col[2]);
+	fit_csv_free(&t);
+	rf_cleanup();
+}
+
+/* The comments before the header are kept; "# KEY = VALUE" lines are
+ * found by key (blanks trimmed, CRLF too), others and notes after the
+ * header are not. */
+static void test_reader_preamble(void **state)
+{
+	(void)state;
+	const char *p = rf_write("pre.csv", "# sweep plateaus from rigsim\r\n#plant.coupling=rigid \r\n"
+					    "# plant.couplings = x\r\nt_s,tob_nm\n0,1\n"
+					    "# other = 3\n");
+	struct fit_csv t;
+	char err[FIT_ERR_MAX], v[16];
+	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), 0);
+	assert_string_equal(t.preamble, "# sweep plateaus from rigsim\n#plant.coupling=rigid\n"
+					"# plant.couplings = x\n");
+	assert_int_equal(fit_csv_preamble_value(&t, "plant.coupling", v, sizeof v), 1);
+	assert_string_equal(v, "rigid");
+	assert_int_equal(fit_csv_preamble_value(&t, "other", v, sizeof v), 0);
+	assert_int_equal(fit_csv_preamble_value(&t, "sweep", v, sizeof v), 0);
+	fit_csv_free(&t);
+	/* no comments: no preamble, no value */
+	p = rf_write("pre.csv", "t_s,tob_nm\n0,1\n");
+	assert_int_equal(fit_csv_read(p, REQ, 3, &t, err), 0);
+	assert_null(t.preamble);
+	assert_int_equal(fit_csv_preamble_value(&t, "plant.coupling", v, sizeof v), 0);
 	fit_csv_free(&t);
 	rf_cleanup();
 }
@@ -456,6 +485,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_reader_refusals),
 		cmocka_unit_test(test_reader_reads),
+		cmocka_unit_test(test_reader_preamble),
 		cmocka_unit_test(test_sparse_recording),
 		cmocka_unit_test(test_missing_column_hint),
 		cmocka_unit_test(test_mapping),

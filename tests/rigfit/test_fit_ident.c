@@ -5,8 +5,11 @@
  *    coupling and the configuration's sensor noise (on in config/sim.ini);
  *    rigfit on its plateau table recovers mu, a, b within 5% of the values
  *    rigsim used (read here from the same configuration) and the 95%
- *    intervals contain them; rigfit --recording on the raw run finds the
- *    sweep's 60 plateaus and agrees;
+ *    intervals contain them, every plateau judged steady and the table's
+ *    header recording the rigid coupling; rigfit --recording on the raw
+ *    run finds the sweep's 60 plateaus and agrees;
+ *  - the same sweep through the spring coupling: rigfit refuses the table
+ *    (every plateau stick-slips), naming the coupling from its header;
  *  - config/scenarios/decay.scn and rigfit decay recover c2 within 10% of
  *    rig.c2_nm_s_per_rad, from the measured bit speed and from the windup,
  *    and the natural frequency sqrt(k_t/J2).
@@ -103,6 +106,9 @@ static void test_sweep_identification(void **state)
 	assert_true(smin > 1 - 5e-5 && smin < 1);
 	assert_true(rf_json_num(out, NULL, "r2") > 0.9999);
 	assert_non_null(strstr(out, "\"weighted\": true"));
+	/* every plateau of the rigid sweep steady, the coupling read from the header */
+	assert_int_equal((int)rf_json_num(out, NULL, "plateaus_unsteady"), 0);
+	assert_non_null(strstr(out, "\"coupling\": \"rigid\""));
 	free(out);
 	if (plotted) {
 		FILE *f = fopen(png, "rb");
@@ -122,6 +128,44 @@ static void test_sweep_identification(void **state)
 	check_param(out, "a", cfg.plant.rock.a, false);
 	check_param(out, "b", cfg.plant.rock.b, false);
 	free(out);
+	rf_cleanup();
+}
+
+/* The same sweep through the spring coupling (sim.ini's): the bit
+ * stick-slips on every plateau (speed std 2-108% of the mean), so rigfit
+ * refuses it, names the coupling rigsim recorded and how to sweep instead
+ * (before the steadiness screen rigfit fitted all 59 complete plateaus:
+ * mu +10.7%, R² 0.856, and said nothing). */
+static void test_spring_sweep_refused(void **state)
+{
+	(void)state;
+	assert_int_equal(cfg.plant.sim.coupling, PLANT_COUPLING_SPRING);
+	const char *plat = rf_tmp("spring.csv");
+	char cmd[2048], *out, *err;
+	snprintf(cmd, sizeof cmd,
+		 "%s --offline -c " CONFIG " --scenario config/scenarios/sweep.scn --plateaus %s",
+		 RIGSIM_BIN, plat);
+	run_ok(cmd, &out);
+	free(out);
+	FILE *f = fopen(plat, "r");
+	assert_non_null(f);
+	char line[1024];
+	assert_non_null(fgets(line, sizeof line, f));
+	assert_non_null(fgets(line, sizeof line, f));
+	assert_string_equal(line, "# plant.coupling = spring\n");
+	assert_int_equal(fclose(f), 0);
+	snprintf(cmd, sizeof cmd, "%s %s -c " CONFIG " --json", RIGFIT_BIN, plat);
+	assert_int_equal(rf_run(cmd, &out, &err), 1);
+	assert_string_equal(out, "");
+	print_message("  spring coupling: %.*s\n", (int)strcspn(err, "\n"), err);
+	assert_non_null(strstr(err, "too few steady plateaus"));
+	assert_non_null(strstr(err, "59 of the 60 plateaus were unsteady"));
+	assert_non_null(strstr(err, "dropped plateau 1 (line 5): unsteady: bit speed std 86.4% of "
+				    "its mean (> 2%)"));
+	assert_non_null(strstr(err, "the table's header records plant.coupling = spring"));
+	assert_non_null(strstr(err, "--set plant.coupling=rigid"));
+	free(out);
+	free(err);
 	rf_cleanup();
 }
 
@@ -166,6 +210,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_sweep_identification),
+		cmocka_unit_test(test_spring_sweep_refused),
 		cmocka_unit_test(test_decay_identification),
 	};
 	tu_filter_from_env();

@@ -1,6 +1,8 @@
 /*
  * test_fit_plateau.c - plateaus for the law fit: the screening rules and
- * their reasons (incomplete, off bottom, near zero speed, wrong sign), the
+ * their reasons (incomplete, off bottom, near zero speed, wrong sign; the
+ * steadiness rule on the bit-speed std, with its floor, a plateau without
+ * a std kept unjudged, none judged at speed_tol 0), the
  * weights (standard error of the mean TOB, floored, unweighted when a
  * plateau has no std), and the plateau finder on a synthetic sweep
  * recording: it keeps the steady parts of each step with the right means,
@@ -51,6 +53,54 @@ static void test_screen(void **state)
 	assert_true(w);
 	assert_true(pt[1].rpm > 0 && pt[1].tob_nm > 0); /* folded */
 	assert_true(fabs(pt[0].sigma_nm - 5e-4 / 50) < 1e-15);
+}
+
+/* The steadiness rule: bit-speed std over max(|mean|, 10 RPM) against
+ * speed_tol, after the off-bottom and near-zero rules and before the sign;
+ * a plateau without a std is kept unjudged; speed_tol 0 judges nothing. */
+static void test_screen_steadiness(void **state)
+{
+	(void)state;
+	struct fit_plateau p[] = {
+		mk(20, 100, 0.04, true), mk(20, 100, 0.04, true), mk(20, 100, 0.04, true),
+		mk(0.5, 100, 0.001, true), mk(20, 100, 0.04, true), mk(20, -100, 0.04, true),
+		mk(20, 5, 0.05, true),
+	};
+	const double w = 100 * FIT_RAD_S_PER_RPM;
+	p[0].omega2_std_rad_s = 0.019 * w; /* steady */
+	p[1].omega2_std_rad_s = 0.8 * w;   /* stick-slip */
+	p[2].omega2_std_rad_s = NAN;       /* no std column */
+	p[3].omega2_std_rad_s = 0.8 * w;   /* off bottom first */
+	p[4].omega2_std_rad_s = 0.021 * w; /* just above */
+	p[5].omega2_std_rad_s = 0.8 * w;   /* unsteady before the wrong sign */
+	p[6].omega2_std_rad_s = 0.8 * w;   /* near zero first */
+	const size_t n = sizeof p / sizeof p[0];
+	struct fit_plateau q[sizeof p / sizeof p[0]];
+	memcpy(q, p, sizeof p);
+	struct fit_screen_opts o = { .wob_min_n = FIT_WOB_MIN_N, .rpm_min = FIT_RPM_MIN,
+				     .speed_tol = FIT_SPEED_TOL };
+	assert_int_equal(fit_plateaus_screen(p, n, &o), 2);
+	assert_true(p[0].kept && !p[0].unsteady && !p[0].unjudged);
+	assert_false(p[1].kept);
+	assert_true(p[1].unsteady);
+	assert_string_equal(p[1].why, "unsteady: bit speed std 80% of its mean (> 2%)");
+	assert_true(p[2].kept && p[2].unjudged);
+	assert_false(p[3].unsteady);
+	assert_non_null(strstr(p[3].why, "off bottom"));
+	assert_true(p[4].unsteady);
+	assert_string_equal(p[4].why, "unsteady: bit speed std 2.1% of its mean (> 2%)");
+	assert_true(p[5].unsteady);
+	assert_false(p[6].unsteady);
+	assert_non_null(strstr(p[6].why, "near zero"));
+	/* speed_tol 0: nothing judged (a recording's stretches) */
+	o.speed_tol = 0;
+	assert_int_equal(fit_plateaus_screen(q, n, &o), 4);
+	for (size_t i = 0; i < n; i++)
+		assert_false(q[i].unsteady || q[i].unjudged);
+	/* the floor: below 10 RPM the scatter is taken relative to 10 RPM */
+	const double floor = FIT_RPM_MIN * FIT_RAD_S_PER_RPM;
+	assert_true(fabs(fit_speed_rel_std(0.5 * floor, 0.01 * floor) - 0.01) < 1e-12);
+	assert_true(fabs(fit_speed_rel_std(-2 * floor, 0.01 * floor) - 0.005) < 1e-12);
 }
 
 static void test_weights_floor_and_fallback(void **state)
@@ -183,6 +233,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_screen),
+		cmocka_unit_test(test_screen_steadiness),
 		cmocka_unit_test(test_weights_floor_and_fallback),
 		cmocka_unit_test(test_segment),
 	};

@@ -5,10 +5,15 @@
  *
  * Invariants: the report is printed only for a fit that succeeded; every
  * dropped plateau is listed with its reason whether the fit succeeds or
- * not; the plot's path is judged before any work (exit 1 when it cannot be
- * written), and a plot that still cannot be made (no gnuplot) leaves the
- * report complete but makes the exit status 1 (a file the user asked for
- * was not written).
+ * not; a plateau table's plateaus are judged steady by their bit-speed std
+ * (the limit --recording's blocks have, --speed-tol), and when unsteady
+ * ones were dropped stderr says so, with the likely cause (a spring
+ * coupling) and its fix, whether the fit succeeds (a warning) or not (the
+ * refusal's last lines); a table whose header records a spring coupling
+ * is always warned about; the plot's path is judged before any work (exit
+ * 1 when it cannot be written), and a plot that still cannot be made (no
+ * gnuplot) leaves the report complete but makes the exit status 1 (a file
+ * the user asked for was not written).
  */
 #include <getopt.h>
 #include <math.h>
@@ -20,6 +25,7 @@
 #include "tools/rigfit/fit_report.h"
 #include "tools/rigfit/fit_segment.h"
 #include "tools/rigfit/fit_verbs.h"
+#include "tools/rigsim/offline_plateaus.h"
 
 static void usage(FILE *f)
 {
@@ -49,15 +55,19 @@ static void usage(FILE *f)
 	      "  --map L=C          read quantity L (name with unit, e.g. omega2_rpm) from column C\n"
 	      "  --truth            recording: the model's true columns instead of the sensors'\n"
 	      "  --block S          recording: steadiness block (default 0.5 s)\n"
-	      "  --speed-tol F      recording: largest bit-speed std / mean in a block (0.02)\n"
+	      "  --speed-tol F      largest bit-speed std / mean (floor 10 RPM) over a plateau of\n"
+	      "                     the table, or over a block of a recording (0.02): an\n"
+	      "                     unsteady plateau (stick-slip) is dropped\n"
 	      "  --wob-tol F        recording: largest WOB std / mean in a block (0.05)\n"
 	      "  --min-plateau S    recording: shortest plateau kept, after guards (2 s)\n"
 	      "\n"
 	      "Plateau table columns: wob_n, omega2_rad_s, tob_nm; optional plateau, complete,\n"
-	      "tob_std_nm, n_load, omega2_std_rad_s, wob_std_n. Recording columns: t_s and\n"
+	      "tob_std_nm, n_load, omega2_std_rad_s (without it steadiness is not judged: a\n"
+	      "warning), wob_std_n. A header line \"# plant.coupling = spring\" (rigsim writes\n"
+	      "it) is warned about: sweep with the rigid coupling. Recording columns: t_s and\n"
 	      "omega2_meas_rad_s, wob_meas_n, tob_meas_nm (with --truth omega2_rad_s, wob_n, tob_nm).\n"
-	      "Exit status: 0 fitted, 1 fit failed, no usable plateaus or an output that cannot be\n"
-	      "written (judged before any work), 2 usage or input error.\n",
+	      "Exit status: 0 fitted, 1 fit failed, too few usable (steady) plateaus or an output\n"
+	      "that cannot be written (judged before any work), 2 usage or input error.\n",
 	      f);
 }
 
@@ -124,9 +134,10 @@ static int parse(int argc, char **argv, struct law_opts *L, const char **path)
 	return 0;
 }
 
-/* Reads the plateau table or segments the recording into *p. */
+/* Reads the plateau table or segments the recording into *p; a table's
+ * recorded coupling goes to coupling ("" when its header has none). */
 static int plateaus(const struct law_opts *L, const char *path, struct fit_plateau **p,
-		    size_t *n, char *columns, size_t ncol)
+		    size_t *n, char *columns, size_t ncol, char *coupling, size_t ncoupling)
 {
 	static const struct fit_col tcols[] = {
 		{ FQ_WOB, "wob_n", true, false },	  { FQ_OMEGA2, "omega2_rad_s", true, false },
@@ -155,6 +166,9 @@ static int plateaus(const struct law_opts *L, const char *path, struct fit_plate
 			columns[0] = '\0';
 	}
 	columns[ncol - 1] = '\0';
+	coupling[0] = '\0'; /* stays empty when the header does not record it */
+	if (!L->recording)
+		(void)fit_csv_preamble_value(&t, PLATEAU_CSV_COUPLING_KEY, coupling, ncoupling);
 	char err[FIT_ERR_MAX];
 	if (L->recording) {
 		struct fit_seg_in in = { .t_s = t.col[0], .omega2_rad_s = t.col[1], .wob_n = t.col[2],
@@ -172,6 +186,26 @@ static int plateaus(const struct law_opts *L, const char *path, struct fit_plate
 		rt_cli_print("rigfit", err);
 	fit_csv_free(&t);
 	return rc;
+}
+
+/* The likely cause of unsteady plateaus and its fix, for the warning and
+ * the refusal: coupling is what the table's header records ("" none). */
+static void print_unsteady_cause(const char *coupling)
+{
+	static const char fix[] = "sweep with the rigid coupling (--set plant.coupling=rigid on the "
+				  "emulated rig, the spring swapped for the rigid coupling on the "
+				  "hardware rig)";
+	if (!strcmp(coupling, "spring"))
+		fprintf(stderr, "rigfit:   the bit stick-slipped on them: the table's header records "
+			"plant.coupling = spring, and a sweep through the torsion spring stick-slips; "
+			"%s\n", fix);
+	else if (*coupling)
+		fprintf(stderr, "rigfit:   the table's header records plant.coupling = %s: check that "
+			"the rig was swept with the rigid coupling, or raise --speed-tol if the limit "
+			"is tighter than the rig's speed ripple\n", coupling);
+	else
+		fprintf(stderr, "rigfit:   the bit stick-slipped on them, as it does through a spring "
+			"coupling: %s\n", fix);
 }
 
 static void print_dropped(const struct fit_plateau *p, size_t n, bool rec)
@@ -213,9 +247,12 @@ int fit_cli_law(int argc, char **argv)
 	}
 	struct fit_plateau *p = NULL;
 	size_t n = 0;
-	char columns[512];
-	if ((rc = plateaus(&L, path, &p, &n, columns, sizeof columns)))
+	char columns[512], coupling[64];
+	if ((rc = plateaus(&L, path, &p, &n, columns, sizeof columns, coupling, sizeof coupling)))
 		return rc;
+	/* a table's plateaus are judged by the limit of the recording's blocks;
+	 * a recording's stretches were judged block by block when found */
+	L.screen.speed_tol = L.recording ? 0 : L.seg.speed_tol;
 	size_t kept = fit_plateaus_screen(p, n, &L.screen);
 	struct fit_law_point *pt = malloc((kept ? kept : 1) * sizeof *pt);
 	double *fitted = malloc((kept ? kept : 1) * sizeof *fitted);
@@ -232,21 +269,51 @@ int fit_cli_law(int argc, char **argv)
 		why_unw = "--unweighted";
 	}
 	L.fit.weighted = weighted;
+	size_t unsteady = 0, unjudged = 0;
+	for (size_t i = 0; i < n; i++) {
+		unsteady += p[i].unsteady;
+		unjudged += p[i].unjudged;
+	}
+	if (unjudged)
+		fprintf(stderr, "rigfit: warning: %s: %zu kept plateaus have no omega2_std_rad_s: "
+			"their steadiness is not judged (a stick-slipping plateau would be fitted as "
+			"steady); write the table with rigsim --plateaus or rtctl sweep\n", path,
+			unjudged);
 	struct fit_law_result r;
 	char err[FIT_ERR_MAX];
 	if (fit_law(pt, m, &L.fit, &r, fitted, err) < 0) {
-		fprintf(stderr, "rigfit: %s: %s\n", path, err);
+		fprintf(stderr, "rigfit: %s: %s%s\n", path, unsteady ? "too few steady plateaus: " : "",
+			err);
 		fprintf(stderr, "rigfit: %zu of %zu %s kept:\n", m, n,
 			L.recording ? "stretches" : "plateaus");
 		print_dropped(p, n, L.recording);
+		if (unsteady) {
+			fprintf(stderr, "rigfit: %zu of the %zu plateaus were unsteady (bit speed std "
+				"above %g%% of its mean, --speed-tol):\n", unsteady, n,
+				100 * L.screen.speed_tol);
+			print_unsteady_cause(coupling);
+		}
 		rc = FIT_EXIT_FAIL;
 		goto out;
+	}
+	if (unsteady) {
+		fprintf(stderr, "rigfit: warning: %s: %zu of %zu plateaus dropped as unsteady (bit "
+			"speed std above %g%% of its mean), the law is fitted to the %zu plateaus "
+			"kept:\n", path, unsteady, n, 100 * L.screen.speed_tol, m);
+		print_unsteady_cause(coupling);
+	} else if (!strcmp(coupling, "spring")) {
+		fprintf(stderr, "rigfit: warning: %s: its header records plant.coupling = spring: "
+			"every plateau kept was judged steady, but the law is identified through the "
+			"rigid coupling (PHYSICS.md); sweep with the rigid coupling (--set "
+			"plant.coupling=rigid on the emulated rig, the spring swapped for the rigid "
+			"coupling on the hardware rig)\n", path);
 	}
 	struct fit_law_report R = {
 		.source = path, .recording = L.recording, .columns = columns, .p = p, .np = n,
 		.pt = pt, .fitted_nm = fitted, .npts = m, .r = &r, .o = &L.fit,
 		.weighted = weighted, .why_unweighted = why_unw, .screen = &L.screen,
 		.have_config = have_cfg, .config_path = L.c.config, .rpm0_from = rpm0_from,
+		.coupling = coupling, .unsteady = unsteady, .unjudged = unjudged,
 	};
 	if (have_cfg) {
 		R.config[FIT_MU] = cfg.plant.rock.mu;

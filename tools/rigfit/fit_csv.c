@@ -83,6 +83,53 @@ static int keep_names(struct reader *R, const char *line)
 	return 0;
 }
 
+/* Appends a leading comment line to the table's preamble. */
+static int keep_preamble(struct reader *R, const char *line)
+{
+	struct fit_csv *t = R->t;
+	size_t have = t->preamble ? strlen(t->preamble) : 0, add = strlen(line);
+	char *p = realloc(t->preamble, have + add + 2);
+	if (!p) {
+		snprintf(R->err, FIT_ERR_MAX, "%s: out of memory for the comments before the header",
+			 R->path);
+		return -1;
+	}
+	memcpy(p + have, line, add);
+	p[have + add] = '\n';
+	p[have + add + 1] = '\0';
+	t->preamble = p;
+	return 0;
+}
+
+int fit_csv_preamble_value(const struct fit_csv *t, const char *key, char *out, size_t n)
+{
+	size_t kl = strlen(key);
+	for (const char *l = t->preamble; l && *l;) {
+		const char *end = strchr(l, '\n'), *v = l + 1;
+		while (*v == ' ' || *v == '\t')
+			v++;
+		if (!strncmp(v, key, kl)) {
+			v += kl;
+			while (*v == ' ' || *v == '\t')
+				v++;
+			if (*v == '=') {
+				v++;
+				while (*v == ' ' || *v == '\t')
+					v++;
+				size_t len = (size_t)(end - v);
+				while (len > 0 && (v[len - 1] == ' ' || v[len - 1] == '\t'))
+					len--;
+				if (len >= n)
+					len = n - 1; /* truncated, as said */
+				snprintf(out, n, "%.*s", (int)len, v);
+				return 1;
+			}
+		}
+		l = end + 1;
+	}
+	return 0;
+}
+
 static int header(struct reader *R, char *line, int lineno)
 {
 	char *f[256];
@@ -266,6 +313,8 @@ int fit_csv_read(const char *path, const struct fit_csv_req *req, size_t nreq,
 		strip_eol(buf, &n);
 		if (!have_header) {
 			char *s = trim(buf);
+			if (*s == '#' && (rc = keep_preamble(&R, s)) < 0)
+				break;
 			if (!*s || *s == '#')
 				continue;
 			if ((rc = header(&R, s, lineno)) < 0)
@@ -315,5 +364,6 @@ void fit_csv_free(struct fit_csv *t)
 	free(t->line);
 	free(t->names);
 	free(t->names_buf);
+	free(t->preamble);
 	memset(t, 0, sizeof *t);
 }

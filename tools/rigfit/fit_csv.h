@@ -2,7 +2,7 @@
  * fit_csv.h - rigfit's CSV reader: a table of numbers read by column name.
  *
  * File format: any number of leading lines that start with '#' (comments,
- * also blank lines), one header line of comma-separated column names, then
+ * kept as the table's preamble; also blank lines), one header line of comma-separated column names, then
  * one row per line with as many fields as the header. CRLF line ends are
  * accepted. Only the requested columns are parsed (others may hold text,
  * like rigsim's phase and mode columns); each requested field must be a
@@ -58,6 +58,8 @@ struct fit_csv {
 	size_t nnames;
 	char *names_buf;         /* what they point into */
 	size_t missing;          /* FIT_CSV_NO_COLUMN: the request not found */
+	char *preamble;          /* the '#' lines before the header, each ending
+				  * in '\n' (NULL when there are none) */
 };
 
 /* Reads path. 0; FIT_CSV_NO_COLUMN with err (no rows, the names kept); or
@@ -66,6 +68,12 @@ struct fit_csv {
 int fit_csv_read(const char *path, const struct fit_csv_req *req, size_t nreq,
 		 struct fit_csv *t, char err[FIT_ERR_MAX]);
 void fit_csv_free(struct fit_csv *t);
+
+/* A "# KEY = VALUE" line among the comments before the header (the writer's
+ * stamp, e.g. "# plant.coupling = spring" in rigsim's plateau table): 1
+ * with VALUE (blanks trimmed, truncated to n - 1 bytes) in out, 0 when no
+ * such line. n must be at least 1. */
+int fit_csv_preamble_value(const struct fit_csv *t, const char *key, char *out, size_t n);
 
 /* The channel of a column named as rtctl record names them ("ctl." of
  * "ctl.omega2_rad_s"): its length with the '.', 0 when there is none. */

@@ -40,6 +40,17 @@ int fit_plateaus_from_table(const struct fit_plateau_cols *c, const int *line, s
 	return 0;
 }
 
+double fit_speed_rel_std(double mean_rad_s, double std_rad_s)
+{
+	return std_rad_s / fmax(fabs(mean_rad_s), FIT_RPM_MIN * FIT_RAD_S_PER_RPM);
+}
+
+void fit_unsteady_why(char *out, size_t n, double rel, double tol, bool up_to)
+{
+	snprintf(out, n, "unsteady: bit speed std %s%.3g%% of its mean (> %.3g%%)",
+		 up_to ? "up to " : "", 100 * rel, 100 * tol);
+}
+
 size_t fit_plateaus_screen(struct fit_plateau *p, size_t n, const struct fit_screen_opts *o)
 {
 	size_t kept = 0;
@@ -48,7 +59,9 @@ size_t fit_plateaus_screen(struct fit_plateau *p, size_t n, const struct fit_scr
 		if (!q->kept)
 			continue;
 		double rpm = q->omega2_rad_s / FIT_RAD_S_PER_RPM;
-		q->kept = false;
+		double rel = fit_speed_rel_std(q->omega2_rad_s, q->omega2_std_rad_s);
+		bool judged = o->speed_tol > 0 && isfinite(rel);
+		q->kept = q->unsteady = q->unjudged = false;
 		if (!q->complete)
 			snprintf(q->why, sizeof q->why,
 				 "incomplete (left before its full recording time)");
@@ -60,11 +73,15 @@ size_t fit_plateaus_screen(struct fit_plateau *p, size_t n, const struct fit_scr
 		else if (fabs(rpm) < o->rpm_min)
 			snprintf(q->why, sizeof q->why, "near zero speed (%.3g RPM < %g RPM)", rpm,
 				 o->rpm_min);
-		else if (q->tob_nm * rpm <= 0)
+		else if (judged && rel > o->speed_tol) {
+			fit_unsteady_why(q->why, sizeof q->why, rel, o->speed_tol, false);
+			q->unsteady = true;
+		} else if (q->tob_nm * rpm <= 0)
 			snprintf(q->why, sizeof q->why,
 				 "TOB %.4g N·m not of the sign of the speed %.4g RPM", q->tob_nm, rpm);
 		else
 			q->kept = true;
+		q->unjudged = q->kept && o->speed_tol > 0 && !judged;
 		kept += q->kept;
 	}
 	return kept;

@@ -76,6 +76,18 @@ void fit_report_law_text(FILE *f, const struct fit_law_report *R)
 		R->columns);
 	fprintf(f, "%zu %s, %zu kept, %zu dropped\n", R->np, R->recording ? "stretches" : "plateaus",
 		nkept(R), R->np - nkept(R));
+	if (!R->recording) {
+		fprintf(f, "steadiness: bit speed std <= %g%% of its mean over each plateau "
+			"(--speed-tol); %zu dropped as unsteady", 100 * R->screen->speed_tol,
+			R->unsteady);
+		if (R->unjudged)
+			fprintf(f, ", %zu kept unjudged (no omega2_std_rad_s)", R->unjudged);
+		if (*R->coupling)
+			fprintf(f, "\ncoupling: %s (plant.coupling in the table's header)\n",
+				R->coupling);
+		else
+			fprintf(f, "\ncoupling: not recorded in the table\n");
+	}
 	dropped_text(f, R);
 	fprintf(f, "\nlaw: tau = mu F^a RPM^b s(RPM), F in N, RPM of the bit, tau in N·m\n");
 	if (o->rpm0_rpm > 0)
@@ -166,8 +178,20 @@ void fit_report_law_json(FILE *f, const struct fit_law_report *R)
 		}
 		fprintf(f, "}%s\n", i + 1 < R->np ? "," : "");
 	}
-	fprintf(f, "  ],\n  \"plateaus_kept\": %zu,\n  \"weighted\": %s,\n  \"params\": {\n", r->n,
-		R->weighted ? "true" : "false");
+	fprintf(f, "  ],\n  \"plateaus_kept\": %zu,\n  \"plateaus_dropped\": %zu,\n", r->n,
+		R->np - r->n);
+	if (!R->recording) {
+		fprintf(f, "  \"plateaus_unsteady\": %zu,\n  \"plateaus_unjudged\": %zu,\n"
+			"  \"speed_tol\": ", R->unsteady, R->unjudged);
+		fit_json_num(f, R->screen->speed_tol);
+		fputs(",\n  \"coupling\": ", f);
+		if (*R->coupling)
+			fit_json_str(f, R->coupling);
+		else
+			fputs("null", f);
+		fputs(",\n", f);
+	}
+	fprintf(f, "  \"weighted\": %s,\n  \"params\": {\n", R->weighted ? "true" : "false");
 	for (size_t p = 0; p < FIT_NP; p++) {
 		param_json(f, R, p);
 		fputs(p + 1 < FIT_NP ? ",\n" : "\n", f);

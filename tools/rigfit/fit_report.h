@@ -35,6 +35,9 @@ struct fit_law_report {
 	const char *config_path;
 	double config[FIT_NP];    /* mu, a, b, rpm0 of the configuration */
 	const char *rpm0_from;    /* where RPM0 came from */
+	const char *coupling;     /* table: the coupling its header records, "" none */
+	size_t unsteady;          /* table: plateaus dropped as unsteady */
+	size_t unjudged;          /* table: plateaus kept without a speed std */
 };
 
 void fit_report_law_text(FILE *f, const struct fit_law_report *R);

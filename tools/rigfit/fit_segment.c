@@ -14,8 +14,10 @@
 
 /* Below these the tolerances apply to the floor instead of the mean (an
  * off-bottom or stopped stretch is judged on absolute scatter): 10 RPM is
- * the near-zero screening speed, 5 N a few sensor noise deviations. */
-#define FLOOR_RAD_S (10 * FIT_RAD_S_PER_RPM)
+ * the near-zero screening speed (the bit speed's floor is
+ * fit_speed_rel_std()'s, the rule a plateau table is screened by), 5 N a
+ * few sensor noise deviations. */
+#define FLOOR_RAD_S (FIT_RPM_MIN * FIT_RAD_S_PER_RPM)
 #define FLOOR_N 5.0
 
 struct block {
@@ -85,9 +87,7 @@ static int push_unsteady(struct out *o, const struct fit_seg_in *in, const struc
 		snprintf(q->why, sizeof q->why, "edge of a steady stretch (guard block%s)",
 			 b1 - b0 > 1 ? "s" : "");
 	else if (w > opt->speed_tol)
-		snprintf(q->why, sizeof q->why,
-			 "unsteady: bit speed std up to %.3g%% of its mean (> %.3g%%)", 100 * w,
-			 100 * opt->speed_tol);
+		fit_unsteady_why(q->why, sizeof q->why, w, opt->speed_tol, true);
 	else
 		snprintf(q->why, sizeof q->why, "unsteady: WOB std up to %.3g%% of its mean (> %.3g%%)",
 			 100 * f, 100 * opt->wob_tol);
@@ -173,7 +173,7 @@ int fit_segment(const struct fit_seg_in *in, const struct fit_seg_opts *o,
 		q->i1 = j;
 		stats(in->omega2_rad_s, i, j, &q->w_mean, &ws);
 		stats(in->wob_n, i, j, &q->f_mean, &fs);
-		q->w_rel = ws / fmax(fabs(q->w_mean), FLOOR_RAD_S);
+		q->w_rel = fit_speed_rel_std(q->w_mean, ws);
 		q->f_rel = fs / fmax(fabs(q->f_mean), FLOOR_N);
 		q->steady = j - i >= 3 && q->w_rel <= o->speed_tol && q->f_rel <= o->wob_tol;
 		i = j;

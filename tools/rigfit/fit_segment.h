@@ -3,7 +3,8 @@
  *
  * The recording is cut into consecutive blocks of block_s. A block is
  * steady when the standard deviation of the bit speed is at most speed_tol
- * of its mean magnitude (floor 10 RPM) and that of WOB at most wob_tol of
+ * of its mean magnitude (floor 10 RPM: fit_speed_rel_std(), the rule a
+ * plateau table's plateaus are screened by too) and that of WOB at most wob_tol of
  * its mean (floor 5 N, so an off-bottom or stopped stretch counts as
  * steady here and is dropped later as off bottom or near zero speed).
  * Runs of steady blocks whose means stay within the same tolerances of the
@@ -33,7 +34,8 @@ struct fit_seg_opts {
 	double min_s;     /* shortest plateau kept, default 2 s */
 };
 
-#define FIT_SEG_DEFAULTS { .block_s = 0.5, .speed_tol = 0.02, .wob_tol = 0.05, .min_s = 2.0 }
+#define FIT_SEG_DEFAULTS                                                                     \
+	{ .block_s = 0.5, .speed_tol = FIT_SPEED_TOL, .wob_tol = 0.05, .min_s = 2.0 }
 
 struct fit_seg_in {
 	const double *t_s, *omega2_rad_s, *wob_n, *tob_nm;
