@@ -8,14 +8,20 @@
  *    verdicts come back to the right slot;
  *  - the periodic thread: its period, its ticks, overruns skipped to the
  *    next future period without a catch-up burst, rt_thread_current();
+ *  - with privilege: the thread runs SCHED_FIFO at the priority asked,
+ *    pinned to the CPU asked, as the thread rt_thread_tid() names; the
+ *    process holds /dev/cpu_dma_latency at 0 until released; a refusal
+ *    despite privilege is explained as real-time group scheduling;
  *  - without privilege (a child as nobody): SCHED_FIFO refused with the
  *    reason, degraded or refused as asked;
  *  - the watchdog (rt_notify): WATCHDOG=1 only while the cycle count
  *    advances.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <grp.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +31,7 @@
 #include <unistd.h>
 
 #include "rtloop/rt_hist.h"
+#include "rtloop/rt_proc.h"
 #include "rtloop/rt_snap.h"
 #include "rtloop/rt_thread.h"
 #include "rtloop/rtloop_mbox.h"
@@ -233,6 +240,108 @@ static void test_thread_period_and_overruns(void **state)
 		      (unsigned long long)skipped, (double)lat.max_ns * 1e-3);
 }
 
+/* What the periodic thread sees of its own scheduling, on its first cycle. */
+struct sched_seen {
+	int policy, priority, ncpus, on_cpu;
+	pid_t tid;
+	int cycles;
+};
+
+static void sched_cycle(void *arg, const struct rt_tick *t)
+{
+	(void)t;
+	struct sched_seen *s = arg;
+	if (s->cycles++ > 0)
+		return;
+	struct sched_param sp;
+	cpu_set_t set;
+	s->policy = sched_getscheduler(0);
+	s->priority = sched_getparam(0, &sp) == 0 ? sp.sched_priority : -1;
+	s->ncpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : -1;
+	s->on_cpu = -1;
+	for (int c = 0; c < CPU_SETSIZE && s->ncpus == 1; c++)
+		if (CPU_ISSET(c, &set))
+			s->on_cpu = c;
+	s->tid = gettid();
+}
+
+static void test_thread_scheduling_as_asked(void **state)
+{
+	(void)state;
+	if (geteuid() != 0) {
+		print_message("skipped: SCHED_FIFO needs root here\n");
+		skip();
+	}
+	const int cpu = (int)sysconf(_SC_NPROCESSORS_ONLN) - 1;
+	static struct sched_seen seen;
+	struct rt_thread_opts o = { .name = "rt-sched", .period_ns = 1000000, .priority = 37,
+				    .cpu = cpu, .refuse_degraded = true, .max_cycles = 5,
+				    .cycle = sched_cycle, .arg = &seen };
+	char err[RT_ERR_MAX];
+	struct rt_thread *t = rt_thread_start(&o, err);
+	if (!t)
+		fail_msg("%s", err);
+	while (!rt_thread_finished(t))
+		usleep(1000);
+	pid_t tid = rt_thread_tid(t);
+	rt_thread_join(t);
+	print_message("policy %d priority %d, %d CPU(s), on CPU %d (asked %d), tid %d\n",
+		      seen.policy, seen.priority, seen.ncpus, seen.on_cpu, cpu, (int)seen.tid);
+	assert_int_equal(seen.cycles, 5);
+	assert_int_equal(seen.policy, SCHED_FIFO);
+	assert_int_equal(seen.priority, 37);
+	assert_int_equal(seen.ncpus, 1);
+	assert_int_equal(seen.on_cpu, cpu);
+	assert_int_equal(seen.tid, tid);
+	/* a CPU the machine does not have: refused, named */
+	o.cpu = CPU_SETSIZE - 1;
+	assert_null(rt_thread_start(&o, err));
+	assert_non_null(strstr(err, "CPU"));
+	/* refused although privileged: the explanation is the group's */
+	char why[RT_ERR_MAX];
+	rt_explain_fifo(EPERM, 37, why);
+	assert_non_null(strstr(why, "real-time group scheduling"));
+	rt_explain_fifo(EINVAL, 37, why);
+	assert_non_null(strstr(why, "SCHED_FIFO priority 37 refused"));
+}
+
+static void test_dma_latency_held(void **state)
+{
+	(void)state;
+	static struct rt_proc p;
+	rt_proc_setup(&p, 0);
+	if (p.dma_absent) {
+		print_message("skipped: no /dev/cpu_dma_latency on this machine\n");
+		rt_proc_release(&p);
+		skip();
+	}
+	if (geteuid() != 0) {
+		/* the device is root's: not held, said why */
+		assert_false(p.dma_held);
+		assert_non_null(strstr(p.dma_why, "/dev/cpu_dma_latency"));
+		rt_proc_release(&p);
+		return;
+	}
+	assert_true(p.dma_held);
+	assert_true(p.dma_fd >= 0);
+	char link[64], target[128] = "";
+	snprintf(link, sizeof link, "/proc/self/fd/%d", p.dma_fd);
+	assert_true(readlink(link, target, sizeof target - 1) > 0);
+	assert_string_equal(target, "/dev/cpu_dma_latency");
+	/* the aggregated request reads 0 (microseconds) while ours holds */
+	int fd = open("/dev/cpu_dma_latency", O_RDONLY | O_CLOEXEC);
+	assert_true(fd >= 0);
+	int32_t us = -1;
+	assert_int_equal(read(fd, &us, sizeof us), (ssize_t)sizeof us);
+	close(fd);
+	assert_int_equal(us, 0);
+	int held_fd = p.dma_fd;
+	rt_proc_release(&p);
+	assert_false(p.dma_held);
+	assert_int_equal(p.dma_fd, -1);
+	assert_int_equal(fcntl(held_fd, F_GETFD), -1); /* the request dropped */
+}
+
 static void count_cycle(void *arg, const struct rt_tick *t)
 {
 	(void)t;
@@ -336,6 +445,8 @@ int main(void)
 		cmocka_unit_test(test_snapshot_never_torn),
 		cmocka_unit_test(test_mailbox_order_batches_verdicts),
 		cmocka_unit_test(test_thread_period_and_overruns),
+		cmocka_unit_test(test_thread_scheduling_as_asked),
+		cmocka_unit_test(test_dma_latency_held),
 		cmocka_unit_test(test_unprivileged_thread_degrades),
 		cmocka_unit_test(test_watchdog_fed_only_on_progress),
 	};
