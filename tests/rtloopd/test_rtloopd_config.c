@@ -6,6 +6,9 @@
  *    rtloop's own sections and for the plant's and the controller's (the
  *    whole file is validated; their valid keys are accepted); --set errors
  *    name the override; usage errors exit 2;
+ *  - the staleness windows: by default three of the device's nominal
+ *    periods plus rtloop.stale_margin_s, each channel its own; a period
+ *    changed moves its window; an explicit window is taken as given;
  *  - missing device channels: exit 1 after rtloop.attach_timeout_s with a
  *    message naming each channel and the fix;
  *  - run as an unprivileged user (nobody): it says once that it runs
@@ -14,12 +17,14 @@
  *  - the latency test runs and prints its summary in cyclictest's terms.
  */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "rtloop/rtloop_config.h"
 #include "tests/rtloopd/rtd_harness.h"
 #include "tests/testutil.h"
 
@@ -252,10 +257,37 @@ static void test_latency_test_prints_its_summary(void **state)
 	assert_non_null(strstr(out, "no column"));
 }
 
+static void test_default_staleness_windows(void **state)
+{
+	(void)state;
+	static struct rtl_config c;
+	char err[CFG_ERR_MAX];
+	/* the shipped file leaves every window at 0: the default rule */
+	assert_int_equal(rtl_config_load(&c, "config/sim.ini", NULL, 0, err), 0);
+	const double margin = c.off.rtl.rt.stale_margin_s;
+	for (int ch = 0; ch < CTL_CHAN_COUNT; ch++) {
+		assert_true(c.off.rtl.rt.stale_s[ch] == 0);
+		int64_t want = llround((3 * c.off.rtl.rt.period_s[ch] + margin) * 1e9);
+		print_message("%s: window %.1f ms (period %g s)\n", ctl_chan_name((enum ctl_chan)ch),
+			      (double)c.window_ns[ch] * 1e-6, c.off.rtl.rt.period_s[ch]);
+		assert_int_equal(c.window_ns[ch], want);
+	}
+	/* the xbee's 10 ms samples: 40 ms; the 1 kHz devices: 13 ms */
+	assert_int_equal(c.window_ns[CTL_CHAN_XBEE], 40000000);
+	assert_int_equal(c.window_ns[CTL_CHAN_SERVO], 13000000);
+	const char *ov[] = { "rtloop.xbee_period_s=0.02", "rtloop.servo_stale_s=0.5",
+			     "rtloop.stale_margin_s=0.002" };
+	assert_int_equal(rtl_config_load(&c, "config/sim.ini", ov, 3, err), 0);
+	assert_int_equal(c.window_ns[CTL_CHAN_XBEE], 62000000);
+	assert_int_equal(c.window_ns[CTL_CHAN_SERVO], 500000000);
+	assert_int_equal(c.window_ns[CTL_CHAN_LOADCELL], 5000000);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_config_errors_exit_2_with_file_and_line),
+		cmocka_unit_test(test_default_staleness_windows),
 		cmocka_unit_test(test_missing_channels_time_out),
 		cmocka_unit_test_teardown(test_rings_hold_ring_s_at_the_control_period, teardown),
 		cmocka_unit_test_teardown(test_unprivileged_runs_degraded_or_refuses, teardown),
