@@ -14,3 +14,8 @@ $(OBJ)/tests/cfg/test_cfg_corpus.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DRTL
 	-DXBEED_BIN='"$(XBEED)"' -DSTEPPERD_BIN='"$(STEPPERD)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DRTCTL_BIN='"$(RTCTL)"' -DRIGTUNE_BIN='"$(RIGTUNE)"' \
 	-DRIGFIT_BIN='"$(RIGFIT)"'
+
+# config/rig.ini and config/sim.ini document every key of the schema list
+# every program loads (unit, default, range); runs from the top of the tree.
+$(eval $(call test_prog,test_cfg_docs,tests/cfg/test_cfg_docs.c,$(OFFLINE_LIBS),$(OFFLINE_LDLIBS)))
+TESTS += test_cfg_docs
