@@ -7,17 +7,14 @@
  * `rigtune check`, exit codes and error messages, --help on every verb,
  * and the plots (a missing gnuplot fails the plot only: the CSV is written).
  */
-#include <errno.h>
-#include <fcntl.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "tests/rigtune/json_min.h"
+#include "tests/rigtune/rigtune_exec.h"
 #include "tests/rigtune/tune_fixture.h"
 #include "tests/testutil.h"
 
@@ -30,47 +27,11 @@
 static char dir[64];
 static char out[OUT_MAX], err[OUT_MAX];
 
-static void slurp(const char *path, char *buf)
-{
-	FILE *f = fopen(path, "r");
-	assert_non_null(f);
-	const size_t n = fread(buf, 1, OUT_MAX - 1, f);
-	buf[n] = '\0';
-	assert_int_equal(ferror(f), 0);
-	fclose(f);
-	unlink(path);
-}
-
 /* Runs rigtune with args (NULL-terminated); gnuplot overrides
  * RIGTUNE_GNUPLOT when not NULL. Returns the exit status. */
 static int run(const char *gnuplot, const char *const *args)
 {
-	char po[96], pe[96];
-	snprintf(po, sizeof po, "%s/stdout", dir);
-	snprintf(pe, sizeof pe, "%s/stderr", dir);
-	char *argv[32];
-	int n = 0;
-	argv[n++] = (char *)(uintptr_t)RIGTUNE_BIN;
-	for (; args[n - 1] && n < 31; n++)
-		argv[n] = (char *)(uintptr_t)args[n - 1];
-	argv[n] = NULL;
-	fflush(NULL);
-	const pid_t pid = fork();
-	assert_true(pid >= 0);
-	if (pid == 0) {
-		const int fo = open(po, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-		const int fe = open(pe, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-		if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 ||
-		    (gnuplot && setenv("RIGTUNE_GNUPLOT", gnuplot, 1) < 0))
-			_exit(99);
-		execv(argv[0], argv);
-		_exit(98);
-	}
-	const int st = tu_wait_child(pid, 120000);
-	assert_true(st >= 0 && WIFEXITED(st));
-	slurp(po, out);
-	slurp(pe, err);
-	return WEXITSTATUS(st);
+	return rx_run(RIGTUNE_BIN, dir, gnuplot, args, out, err, OUT_MAX);
 }
 
 static void expect_num(const char *path, double want, double tol)
