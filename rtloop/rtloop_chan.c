@@ -157,7 +157,8 @@ void rtl_chan_sample(struct rtl_chans *c, int64_t now_ns, struct ctl_inputs *in)
 	const bool drv_stale[CTL_CHAN_COUNT] = {
 		[CTL_CHAN_XBEE] = c->xbee.link_state != 0,
 		[CTL_CHAN_SERVO] = (c->servo.flags & (CH_SERVO_HEARTBEAT_LOST | CH_SERVO_BUS_OFF)) != 0,
-		[CTL_CHAN_LOADCELL] = (c->loadcell.flags & CH_LOADCELL_STALE) != 0,
+		[CTL_CHAN_LOADCELL] =
+			(c->loadcell.flags & (CH_LOADCELL_STALE | CH_LOADCELL_BUS_OFF)) != 0,
 		[CTL_CHAN_STEPPER] = false,
 	};
 	for (int ch = 0; ch < CTL_CHAN_COUNT; ch++)

@@ -9,7 +9,8 @@
  *          rtloop.dead_check_s) and handed that to the cycle in `dead`;
  *   STALE  the writer's heartbeat is older than the channel's window
  *          (a memory read), or it has published no record yet, or the
- *          driver itself flags its data stale (loadcell CH_LOADCELL_STALE;
+ *          driver itself flags its data stale (loadcell CH_LOADCELL_STALE
+ *          or its CAN bus off, CH_LOADCELL_BUS_OFF;
  *          xbee link_state != 0; servo heartbeat lost or bus off);
  *   FRESH  otherwise.
  * The heartbeat is the driver's promise that its latest record is current

@@ -105,6 +105,7 @@ enum {
 	CH_LOADCELL_OVER_RANGE = 1u << 2,
 	CH_LOADCELL_STALE = 1u << 3,      /* no frame within its window */
 	CH_LOADCELL_TARE_REJECTED = 1u << 4,
+	CH_LOADCELL_BUS_OFF = 1u << 5,    /* its CAN controller bus-off or error-passive */
 };
 
 /* stepperd: the lead screw and carriage. Position + toward the rock. */

@@ -67,7 +67,11 @@ void lcd_core_filter(const struct lc_layout *l, struct can_filter *f)
 	f->can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
 }
 
-static unsigned error_frame(struct lcd_core *c, const struct can_frame *f)
+static uint32_t flags_now(const struct lcd_core *c);
+
+/* Counted; bus-off or error-passive (a safety event: rtloop trips on the
+ * flag) and its end are published at once. */
+static unsigned error_frame(struct lcd_core *c, const struct can_frame *f, int64_t t_ns)
 {
 	uint32_t bits = can_error_decode(f);
 	c->last_error_bits = bits;
@@ -76,7 +80,18 @@ static unsigned error_frame(struct lcd_core *c, const struct can_frame *f)
 		c->n.bus_off++;
 	if (bits & CANE_ERROR_PASSIVE)
 		c->n.error_passive++;
-	return LCD_EV_ERROR_FRAME;
+	bool was = c->bus_bad;
+	if (bits & (CANE_BUS_OFF | CANE_ERROR_PASSIVE)) {
+		c->bus_bad = true;
+		c->bus_err_ns = t_ns;
+	} else if (bits & (CANE_RESTARTED | CANE_ACTIVE)) {
+		c->bus_bad = false;
+	}
+	if (c->bus_bad == was)
+		return LCD_EV_ERROR_FRAME;
+	c->rec.h.t_ns = t_ns;
+	c->rec.flags = flags_now(c);
+	return LCD_EV_ERROR_FRAME | LCD_EV_RECORD;
 }
 
 static uint32_t flags_now(const struct lcd_core *c)
@@ -92,13 +107,15 @@ static uint32_t flags_now(const struct lcd_core *c)
 		fl |= CH_LOADCELL_OVER_RANGE;
 	if (lcd_watch_stale(&c->watch))
 		fl |= CH_LOADCELL_STALE;
+	if (c->bus_bad)
+		fl |= CH_LOADCELL_BUS_OFF;
 	return fl;
 }
 
 unsigned lcd_core_frame(struct lcd_core *c, const struct can_frame *f, int64_t t_ns)
 {
 	if (f->can_id & CAN_ERR_FLAG)
-		return error_frame(c, f);
+		return error_frame(c, f, t_ns);
 	struct lc_reading r;
 	switch (lc_decode(&c->layout, f, &r)) {
 	case LC_OTHER_ID:
@@ -111,6 +128,10 @@ unsigned lcd_core_frame(struct lcd_core *c, const struct can_frame *f, int64_t t
 		break;
 	}
 	unsigned ev = LCD_EV_RECORD;
+	/* data flowing for a window after the last bus error: the bus is back
+	 * (a controller that restarts without saying so) */
+	if (c->bus_bad && t_ns - c->bus_err_ns >= c->watch.stale_ns)
+		c->bus_bad = false;
 	if (c->n.frames++ == 0)
 		ev |= LCD_EV_FIRST_FRAME;
 	switch (lcd_watch_frame(&c->watch, r.raw_force, r.raw_torque, t_ns)) {

@@ -17,12 +17,16 @@
  *                   TARE_REJECTED: the latest tare attempt was too noisy
  *                   (the offsets before it are kept), until the next attempt;
  *                   OVER_RANGE: |wob_n| > wob_max_n or |tob_nm| > tob_max_nm;
- *                   STALE: no frame for stale_s, frozen, or no frame yet.
+ *                   STALE: no frame for stale_s, frozen, or no frame yet;
+ *                   BUS_OFF: an error frame said bus-off or error-passive,
+ *                   until one says restarted or active again, or data
+ *                   frames come stale_s after the last such error frame.
  *
  * Invariants
  *  - One record per accepted frame, one at start (STALE, so a restarted
  *    loadcelld never leaves the previous run's last reading looking fresh)
- *    and one at the start of each silence; nothing else publishes.
+ *    one at the start of each silence and one when the bus's state
+ *    (BUS_OFF) changes on an error frame; nothing else publishes.
  *  - Offsets change only when a whole, quiet tare completes (lc_tare);
  *    frames judged frozen are not fed to a running tare (it waits for live
  *    samples), so a frozen sensor cannot tare to its stuck value.
@@ -83,6 +87,8 @@ struct lcd_core {
 	bool rejected;              /* the latest attempt was rejected */
 	bool over;                  /* inside an over-range episode */
 	bool cmd_seen;              /* a tare_seq baseline is held */
+	bool bus_bad;               /* BUS_OFF: bus-off or error-passive reported */
+	int64_t bus_err_ns;         /* receive time of the last such error frame */
 	uint32_t cmd_epoch, cmd_tare_seq;
 	uint32_t last_error_bits;
 	struct lcd_counters n;

@@ -18,7 +18,9 @@
  *    in the run restarts it, and 10^5 frames of a live (noisy) sensor are
  *    never judged frozen;
  *  - cmd tare_seq: the first value of an epoch is a baseline, a change is
- *    one tare request; error frames counted by kind.
+ *    one tare request; error frames counted by kind; bus-off or
+ *    error-passive flagged in a record at once, cleared by a restarted
+ *    error frame or by data frames stale_s after the last bus error.
  */
 #include <math.h>
 #include <string.h>
@@ -166,18 +168,39 @@ static void test_error_frames(void **state)
 	struct lcd_core c;
 	lcd_core_init(&c, &p, T0);
 	struct can_frame e;
+	/* bus-off: a record at once, flagged (rtloop trips on it) */
 	can_error_frame(&e, CANE_BUS_OFF);
-	assert_int_equal(lcd_core_frame(&c, &e, T0 + MS), LCD_EV_ERROR_FRAME);
+	assert_int_equal(lcd_core_frame(&c, &e, T0 + MS), LCD_EV_ERROR_FRAME | LCD_EV_RECORD);
 	assert_int_equal(c.last_error_bits, CANE_BUS_OFF);
+	assert_int_equal(c.rec.flags, CH_LOADCELL_STALE | CH_LOADCELL_BUS_OFF);
+	assert_int_equal(c.rec.h.t_ns, T0 + MS);
+	assert_int_equal(c.rec.sample_counter, 0); /* no sample: the start record's values */
+	/* no change, no record */
 	can_error_frame(&e, CANE_ERROR_PASSIVE | CANE_WARNING);
-	assert_int_equal(lcd_core_frame(&c, &e, T0 + MS), LCD_EV_ERROR_FRAME);
+	assert_int_equal(lcd_core_frame(&c, &e, T0 + 2 * MS), LCD_EV_ERROR_FRAME);
 	can_error_frame(&e, CANE_PROTOCOL);
-	assert_int_equal(lcd_core_frame(&c, &e, T0 + MS), LCD_EV_ERROR_FRAME);
+	assert_int_equal(lcd_core_frame(&c, &e, T0 + 2 * MS), LCD_EV_ERROR_FRAME);
 	assert_int_equal(c.n.error_frames, 3);
 	assert_int_equal(c.n.bus_off, 1);
 	assert_int_equal(c.n.error_passive, 1);
 	assert_int_equal(c.n.frames, 0);
-	assert_int_equal(c.rec.flags, CH_LOADCELL_STALE); /* still the start record */
+	/* restarted: cleared at once */
+	can_error_frame(&e, CANE_RESTARTED);
+	assert_int_equal(lcd_core_frame(&c, &e, T0 + 3 * MS), LCD_EV_ERROR_FRAME | LCD_EV_RECORD);
+	assert_int_equal(c.rec.flags, CH_LOADCELL_STALE);
+	/* error-passive, then data frames: flagged until stale_s after the
+	 * last bus error */
+	can_error_frame(&e, CANE_ERROR_PASSIVE);
+	const int64_t t_err = T0 + 4 * MS;
+	assert_int_equal(lcd_core_frame(&c, &e, t_err), LCD_EV_ERROR_FRAME | LCD_EV_RECORD);
+	const int64_t stale_ns = llround(p.stale_s * 1e9);
+	int i = 0;
+	for (int64_t t = t_err + MS; t < t_err + 2 * stale_ns; t += MS, i++) {
+		struct can_frame f = tpdo(0x182, 1000 + i, 2000 - i);
+		assert_true(lcd_core_frame(&c, &f, t) & LCD_EV_RECORD);
+		assert_int_equal(!!(c.rec.flags & CH_LOADCELL_BUS_OFF), t - t_err < stale_ns);
+	}
+	assert_int_equal(c.n.error_passive, 2);
 }
 
 static void test_tare_accepted_then_rejected(void **state)

@@ -353,6 +353,10 @@ static void test_garbage_and_error_frames(void **state)
 		assert_int_equal(can_port_send(&g, &e), 0);
 	can_error_frame(&e, CANE_WARNING);
 	assert_int_equal(can_port_send(&g, &e), 0);
+	/* the bus-off is published at once (rtloop trips on it), and ends
+	 * after a window of data frames with no further bus error */
+	lcd_wait_flags(&rec, CH_LOADCELL_BUS_OFF, 0);
+	lcd_wait_flags(&rec, 0, CH_LOADCELL_BUS_OFF);
 
 	/* frames keep flowing, none of the garbage became a record */
 	uint32_t counter = rec.sample_counter;

@@ -68,13 +68,13 @@ static void publish(struct rtd *h, int64_t now)
 	if (h->w[CTL_CHAN_SERVO] && !h->silent[CTL_CHAN_SERVO]) {
 		struct ch_servo_rec s = { .h.t_ns = now, .omega1_rad_s = h->omega1_rad_s,
 					  .omega1_cmd_rad_s = h->cmd.omega_cmd_rad_s,
-					  .flags = CH_SERVO_ENABLED };
+					  .flags = CH_SERVO_ENABLED | h->flags[CTL_CHAN_SERVO] };
 		bus_writer_publish(h->w[CTL_CHAN_SERVO], &s, now);
 	}
 	if (h->w[CTL_CHAN_LOADCELL] && !h->silent[CTL_CHAN_LOADCELL]) {
 		struct ch_loadcell_rec l = { .h.t_ns = now, .wob_n = wob, .tob_nm = h->tob_per_n * wob,
 					     .sample_counter = (uint32_t)h->k,
-					     .flags = CH_LOADCELL_TARED };
+					     .flags = CH_LOADCELL_TARED | h->flags[CTL_CHAN_LOADCELL] };
 		bus_writer_publish(h->w[CTL_CHAN_LOADCELL], &l, now);
 	}
 	if (h->w[CTL_CHAN_STEPPER] && !h->silent[CTL_CHAN_STEPPER]) {

@@ -59,6 +59,7 @@ struct rtd {
 	/* channels */
 	struct bus_writer *w[CTL_CHAN_COUNT];
 	bool silent[CTL_CHAN_COUNT];
+	uint32_t flags[CTL_CHAN_COUNT]; /* the servo's and loadcell's driver flags, ORed in */
 	struct bus_reader *cmd_r, *ctl_r;
 	struct ch_cmd_rec cmd;   /* latest command */
 	struct ch_ctl_rec ctl;   /* latest ctl record */

@@ -3,6 +3,9 @@
  * harness playing the devices (rtd_harness.h):
  *  - a channel that stops (no record, no heartbeat) trips the rig with its
  *    stale cause, not before its staleness window and soon after it;
+ *  - a driver flagging its own data bad (servo heartbeat lost or CAN bus
+ *    off, loadcell stale or CAN bus off) trips with that channel's stale
+ *    cause while the channel itself stays fresh;
  *  - a channel whose writer goes away (lock dropped) trips as dead, found
  *    by the non-real-time thread's lock check;
  *  - e-stop trips and latches: modes are refused, reset is refused while
@@ -106,6 +109,31 @@ static void test_stopped_channel_trips_within_its_window(void **state)
 	rtd_ok(&H, "reset");
 	rtd_ok(&H, "mode wob");
 	assert_int_equal(rtd_stop(&H, 15), 0);
+}
+
+static void test_driver_flags_trip_as_stale(void **state)
+{
+	(void)state;
+	const struct {
+		enum ctl_chan ch;
+		uint32_t flag;
+		enum ctl_cause cause;
+		const char *name;
+	} cases[] = {
+		{ CTL_CHAN_SERVO, CH_SERVO_HEARTBEAT_LOST, CTL_CAUSE_STALE_SERVO, "servo heartbeat lost" },
+		{ CTL_CHAN_SERVO, CH_SERVO_BUS_OFF, CTL_CAUSE_STALE_SERVO, "servo bus-off" },
+		{ CTL_CHAN_LOADCELL, CH_LOADCELL_STALE, CTL_CAUSE_STALE_LOADCELL, "loadcell stale" },
+		{ CTL_CHAN_LOADCELL, CH_LOADCELL_BUS_OFF, CTL_CAUSE_STALE_LOADCELL, "loadcell bus-off" },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		start_in_wob("flag", NULL, 0);
+		H.flags[cases[i].ch] = cases[i].flag;
+		assert_true(rtd_until(&H, is_tripped, 2.0));
+		print_message("%s: trip cause %d\n", cases[i].name, (int)trip_rec.cause);
+		assert_int_equal(trip_rec.cause, cases[i].cause);
+		assert_int_equal(rtd_stop(&H, 15), 0);
+		rtd_end(&H);
+	}
 }
 
 static void test_dead_writer_trips_as_dead(void **state)
@@ -243,6 +271,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_teardown(test_stopped_channel_trips_within_its_window, teardown),
+		cmocka_unit_test_teardown(test_driver_flags_trip_as_stale, teardown),
 		cmocka_unit_test_teardown(test_dead_writer_trips_as_dead, teardown),
 		cmocka_unit_test_teardown(test_estop_latches_until_reset, teardown),
 		cmocka_unit_test_teardown(test_sigterm_brings_the_rig_to_rest, teardown),
