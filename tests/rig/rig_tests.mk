@@ -51,3 +51,12 @@ $(TESTBIN)/test_rig_faults: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD)
 $(OBJ)/tests/rig/rig_faults.o $(OBJ)/tests/rig/rig_faults_break.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
 	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DRTCTL_BIN='"$(RTCTL)"'
+
+# test_rig_rtctl: rtctl against the full rig (servod and loadcelld on the
+# CAN hub), with tests/rtctl's command runner
+$(eval $(call test_prog,test_rig_rtctl,tests/rig/test_rig_rtctl.c tests/rtctl/rtctl_testlib.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
+TESTS += test_rig_rtctl
+$(TESTBIN)/test_rig_rtctl: | $(RIGSIM) $(XBEED) $(STEPPERD) $(RTLOOP) $(SERVOD) $(LOADCELLD) $(RTCTL)
+$(OBJ)/tests/rig/test_rig_rtctl.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DXBEED_BIN='"$(XBEED)"' \
+	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
+	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DRTCTL_BIN='"$(RTCTL)"'
