@@ -4,7 +4,9 @@
  *   - a feed at the maximum rate: the carriage rigsim counted equals
  *     stepperd's position exactly (no step lost between them, no gpio-out
  *     record lost), and the distance is the commanded one within the
- *     command's own timing;
+ *     command's own timing; in rigsim's truth, step by step, the carriage
+ *     ramps up at the configured acceleration and runs at the maximum
+ *     rate (a trapezoid fitted to the counted steps);
  *   - the feed-end switch: motion stops at it, feeding further is refused,
  *     retracting moves away;
  *   - a switch that bounces when hit: the carriage does not creep on into it;
@@ -123,6 +125,46 @@ static void expect_same_carriage(struct rig *r)
 	assert_true(fabs(r->t.carriage_m - (double)r->t.carriage_steps * STEP_M) < 1e-12);
 }
 
+#define V_MAX 0.002  /* stepperd.v_max_m_s */
+#define A_MAX 0.1    /* stepperd.a_max_m_s2 */
+#define NTRUTH 4096
+
+/* Steps of a trapezoid start at t0 with acceleration a to V_MAX. */
+static double ramp_steps(double t, double t0, double a)
+{
+	double u = t - t0;
+	if (u <= 0)
+		return 0;
+	double tr = V_MAX / a;
+	double m = u < tr ? 0.5 * a * u * u : 0.5 * V_MAX * tr + V_MAX * (u - tr);
+	return floor(m / STEP_M + 1e-9);
+}
+
+/* The acceleration of the feed's start in rigsim's counted steps: a and
+ * t0 of the trapezoid that fits the first 100 ms of motion best (least
+ * squares over a grid: a from 0.01 to 1 m/s^2, t0 by 0.05 ms). */
+static double fitted_acceleration(const double *t, const int64_t *n, size_t cnt, double t_first)
+{
+	double best = INFINITY, best_a = NAN;
+	for (int ia = 0; ia <= 200; ia++) {
+		double a = 0.01 * pow(100.0, ia / 200.0);
+		for (double t0 = t_first - 0.01; t0 <= t_first; t0 += 5e-5) {
+			double e = 0;
+			for (size_t i = 0; i < cnt; i++) {
+				if (t[i] < t_first - 0.005 || t[i] > t_first + 0.1)
+					continue;
+				double d = (double)n[i] - ramp_steps(t[i], t0, a);
+				e += d * d;
+			}
+			if (e < best) {
+				best = e;
+				best_a = a;
+			}
+		}
+	}
+	return best_a;
+}
+
 static void test_feed_at_max_rate_no_step_lost(void **state)
 {
 	(void)state;
@@ -131,11 +173,53 @@ static void test_feed_at_max_rate_no_step_lost(void **state)
 	hold(&r, 0, 300, false);
 	assert_int_equal(r.t.carriage_steps, 0);
 	uint64_t over0 = r.s.step_overruns;
+	struct ch_truth_rec tr;
+	while (bus_reader_next(r.tr, &tr, NULL) == 1) /* from here on, every truth record */
+		;
 	int64_t t0 = bus_now_ns();
 	hold(&r, 0.002, 1000, false); /* v_max: 3200 microsteps/s */
 	int64_t t1 = bus_now_ns();
 	hold(&r, 0, 300, false);
 	expect_same_carriage(&r);
+	static double tt[NTRUTH];
+	static int64_t tn[NTRUTH];
+	size_t cnt = 0;
+	uint64_t lost = 0, l;
+	while (cnt < NTRUTH && bus_reader_next(r.tr, &tr, &l) == 1) {
+		lost += l;
+		tt[cnt] = tr.model_t_s;
+		tn[cnt++] = tr.carriage_steps;
+	}
+	assert_int_equal(lost, 0);
+	assert_true(cnt > 1000);
+	/* the first step, and the rate in the middle of the run (a least
+	 * squares line over its middle 600 ms) */
+	size_t i1 = 0;
+	while (i1 < cnt && tn[i1] == 0)
+		i1++;
+	assert_true(i1 < cnt && i1 > 0);
+	double sx = 0, sy = 0, sxx = 0, sxy = 0;
+	size_t m = 0;
+	for (size_t i = i1; i < cnt; i++) {
+		if (tt[i] < tt[i1] + 0.2 || tt[i] > tt[i1] + 0.8)
+			continue;
+		double x = tt[i] - tt[i1], y = (double)tn[i];
+		sx += x, sy += y, sxx += x * x, sxy += x * y, m++;
+	}
+	double rate = ((double)m * sxy - sx * sy) / ((double)m * sxx - sx * sx);
+	double a_fit = fitted_acceleration(tt, tn, cnt, tt[i1]);
+	print_message("rigsim's truth: %zu records, rate %.1f steps/s (v_max %.0f), start "
+		      "fitted by a trapezoid of %.4f m/s^2 (a_max %.2f)\n",
+		      cnt, rate, V_MAX / STEP_M, a_fit, A_MAX);
+	/* never above the maximum rate; below it only by the pulse ticks this
+	 * loaded machine skipped (the generator does not run in them), with
+	 * a margin for their falling unevenly */
+	const double skipped_frac = (double)(r.s.step_overruns - over0) * 1e-4 /
+				    ((double)(t1 - t0) * 1e-9);
+	assert_true(rate <= 1.005 * V_MAX / STEP_M);
+	assert_true(rate >= (1 - skipped_frac) * 0.97 * V_MAX / STEP_M);
+	/* a model step (1 ms) of time resolution over a 20 ms ramp: within 30% */
+	assert_true(fabs(a_fit - A_MAX) < 0.3 * A_MAX);
 	double commanded_s = (double)(t1 - t0) * 1e-9;
 	/* the ramps' triangles cancel; pulse-thread ticks this loaded machine
 	 * skipped are time the generator did not run */
