@@ -286,8 +286,11 @@ int rig_stop(struct rig *r, double timeout_s)
 	int64_t t0 = bus_now_ns();
 	while (r->exit_status < 0 && bus_now_ns() - t0 < (int64_t)(timeout_s * 1e9))
 		step(r);
-	for (int i = 0; i < 100 && r->err_fd >= 0; i++)
-		step(r); /* the last lines */
+	/* the last lines, and the last frames: what servod sent before it
+	 * exited (NMT pre-operational) may still be in the hub's thread when
+	 * the exit is reaped, so the drive reads on for 50 ms at least */
+	for (int i = 0; i < 100 && (i < 50 || r->err_fd >= 0); i++)
+		step(r);
 	return r->exit_status;
 }
 
