@@ -26,6 +26,7 @@
 #ifndef RTRIG_RTLOOP_CFG_H
 #define RTRIG_RTLOOP_CFG_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -91,5 +92,10 @@ int cfg_defaults(const struct cfg_schema *schemas, size_t nschemas, char err[CFG
 /* Writes every key of the schemas as INI, with unit, range and doc as
  * comments, values taken from the targets (for `--dump-config`). */
 void cfg_write(FILE *out, const struct cfg_schema *schemas, size_t nschemas);
+
+/* True when a row of the schemas before key kj of schema si declares the
+ * same section.key (programs share keys: each is written, or checked,
+ * once). */
+bool cfg_declared_before(const struct cfg_schema *schemas, size_t si, size_t kj);
 
 #endif

@@ -15,8 +15,7 @@
 #include "rtloop/cfg.h"
 #include "rtloop/cfg_value.h"
 
-/* True when an earlier row of the schemas declares the same section.key. */
-static bool declared_before(const struct cfg_schema *schemas, size_t si, size_t kj)
+bool cfg_declared_before(const struct cfg_schema *schemas, size_t si, size_t kj)
 {
 	const struct cfg_key *k = &schemas[si].keys[kj];
 	for (size_t i = 0; i <= si; i++)
@@ -97,7 +96,7 @@ void cfg_write(FILE *out, const struct cfg_schema *schemas, size_t nschemas)
 			for (size_t i2 = i; i2 < nschemas; i2++)
 				for (size_t j2 = i2 == i ? j : 0; j2 < schemas[i2].nkeys; j2++) {
 					const struct cfg_key *k = &schemas[i2].keys[j2];
-					if (strcmp(k->section, sec) || declared_before(schemas, i2, j2))
+					if (strcmp(k->section, sec) || cfg_declared_before(schemas, i2, j2))
 						continue; /* another section, or a shared key */
 					write_key(out, k, schemas[i2].target);
 				}

@@ -244,17 +244,6 @@ static void range_text(const struct cfg_key *k, char *buf, size_t n)
 		snprintf(buf, n, "-");
 }
 
-/* True when an earlier row of the list declares the same section.key. */
-static bool seen_before(const struct cfg_schema *s, size_t si, size_t kj)
-{
-	const struct cfg_key *k = &s[si].keys[kj];
-	for (size_t i = 0; i <= si; i++)
-		for (size_t j = 0; j < (i == si ? kj : s[i].nkeys); j++)
-			if (!strcmp(s[i].keys[j].section, k->section) &&
-			    !strcmp(s[i].keys[j].key, k->key))
-				return true;
-	return false;
-}
 
 static char report[REPORT_MAX];
 static size_t report_len;
@@ -286,7 +275,7 @@ static void test_both_files_document_every_key(void **state)
 	static char comment[64 * 1024];
 	for (size_t i = 0; i < ns; i++) {
 		for (size_t j = 0; j < s[i].nkeys; j++) {
-			if (seen_before(s, i, j))
+			if (cfg_declared_before(s, i, j))
 				continue;
 			const struct cfg_key *k = &s[i].keys[j];
 			nkeys++;
