@@ -7,7 +7,11 @@
  * windows, those across the switch included, below 0.2, and its last
  * window's too), no trip, every process alive throughout and stopping
  * with status 0, the recording complete (no record lost, no writer dead or
- * restarted; no gap longer than the widened windows), the plots written.
+ * restarted; no gap longer than the widened windows), the plots written,
+ * and the whole of it within the scenario's 90 s plus a minute (make demo's
+ * "about three minutes" for its 120 s); and a demo whose process dies at
+ * start fails with status 1 naming that process and its log (which says
+ * why), leaving no process and no shared-memory segment behind.
  *
  * The staleness windows are widened to 0.1 s (DEMO_SETS) as in tests/rig:
  * this shared 2-core VM's hiccups are not the demo's subject.
@@ -18,7 +22,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -27,6 +33,13 @@
 
 #define SCENARIO "0 phase wob\n0 set wob_n=50 top_rpm=100\n0 mode wob\n" \
 		 "30 phase feedback\n30 mode feedback\n90 end\n"
+
+static int64_t mono_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
 
 /* The table row of phase name: its sss (5th column), sss_e (6th) and
  * trips (last). */
@@ -70,9 +83,13 @@ static void test_short_demo(void **state)
 		 "bash mk/demo.sh %s %s 2>&1",
 		 scn, DEMO_BIN, dir);
 	int st;
+	int64_t t0 = mono_ns();
 	char *out = tu_run(cmd, &st);
+	double took_s = (double)(mono_ns() - t0) * 1e-9;
 	tu_print_text(stdout, out);
+	print_message("the short demo took %.1f s (its scenario 90 s)\n", took_s);
 	assert_int_equal(st, 0);
+	assert_true(took_s < 90 + 60);
 	double wob_sss, wob_e, fb_sss, fb_e;
 	int wob_trips, fb_trips;
 	row(out, "wob", &wob_sss, &wob_e, &wob_trips);
@@ -103,10 +120,87 @@ static void test_short_demo(void **state)
 	free(out);
 }
 
+/* Processes whose command line carries "bus.instance=<inst>". */
+static int procs_left(const char *inst)
+{
+	char want[96];
+	int wn = snprintf(want, sizeof want, "bus.instance=%s", inst);
+	DIR *d = opendir("/proc");
+	assert_non_null(d);
+	int n = 0;
+	for (struct dirent *e; (e = readdir(d));) {
+		if (e->d_name[0] < '1' || e->d_name[0] > '9')
+			continue;
+		char p[300], buf[4096];
+		snprintf(p, sizeof p, "/proc/%s/cmdline", e->d_name);
+		FILE *f = fopen(p, "r");
+		if (!f)
+			continue; /* gone meanwhile */
+		size_t len = fread(buf, 1, sizeof buf, f);
+		fclose(f);
+		for (size_t i = 0; i + (size_t)wn <= len; i++)
+			if (!memcmp(buf + i, want, (size_t)wn) &&
+			    (i + (size_t)wn == len || buf[i + (size_t)wn] == '\0')) {
+				n++;
+				break;
+			}
+	}
+	closedir(d);
+	return n;
+}
+
+/* True when a /dev/shm segment of the instance is left. */
+static bool segments_left(const char *inst)
+{
+	DIR *d = opendir("/dev/shm");
+	assert_non_null(d);
+	bool left = false;
+	size_t n = strlen(inst);
+	for (struct dirent *e; (e = readdir(d));)
+		left |= !strncmp(e->d_name, inst, n) && e->d_name[n] == '.';
+	closedir(d);
+	return left;
+}
+
+static void test_failed_process_named_with_its_log(void **state)
+{
+	(void)state;
+	char dir[128], cmd[1024];
+	snprintf(dir, sizeof dir, "/tmp/rtrig-demo-fail.%d", (int)getpid());
+	/* stepperd on a GPIO chip that does not exist: it exits at start */
+	snprintf(cmd, sizeof cmd,
+		 "DEMO_SETS='stepperd.gpio=hw stepperd.chip=gpiochip-rtrig-absent' "
+		 "bash mk/demo.sh %s %s 2>&1; echo \"exit=$?\"",
+		 DEMO_BIN, dir);
+	int st;
+	char *out = tu_run(cmd, &st);
+	tu_print_text(stdout, out);
+	assert_non_null(strstr(out, "exit=1"));
+	char want[512];
+	snprintf(want, sizeof want, "demo: FAILED: stepperd died (log: %s/stepperd.log)", dir);
+	assert_non_null(strstr(out, want));
+	/* its log says why */
+	char logp[256];
+	snprintf(logp, sizeof logp, "%s/stepperd.log", dir);
+	assert_non_null(strstr(tu_file_text(logp), "gpiochip-rtrig-absent"));
+	/* the others stopped, their segments removed */
+	const char *inst = strstr(out, "(instance ");
+	assert_non_null(inst);
+	char name[64] = "";
+	assert_int_equal(sscanf(inst, "(instance %63[^,]", name), 1);
+	assert_false(segments_left(name));
+	assert_int_equal(procs_left(name), 0);
+	free(out);
+	snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+	out = tu_run(cmd, &st);
+	free(out);
+}
+
 int main(void)
 {
 	tu_filter_from_env();
 	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_failed_process_named_with_its_log),
 		cmocka_unit_test(test_short_demo),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
