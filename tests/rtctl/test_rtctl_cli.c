@@ -10,10 +10,18 @@
  *    the installed unit of the configuration used
  *    (rtrig-rtloop@NAME.service for NAME.ini, config/systemd/) and the
  *    target that starts the rig; a socket file nobody listens on is said
- *    to be left from a run that ended.
+ *    to be left from a run that ended;
+ *  - `status --watch` on a terminal (a pty) redraws in place: each refresh
+ *    homes the cursor and clears the screen before its block (off a
+ *    terminal, plain successive blocks: test_rtctl).
  */
+#include <errno.h>
+#include <poll.h>
+#include <pty.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -180,12 +188,66 @@ static void test_rtloop_down_names_the_unit(void **state)
 	free(out);
 }
 
+static int64_t mono_ms(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+static int count_of(const char *text, const char *what)
+{
+	int n = 0;
+	for (const char *p = text; (p = strstr(p, what)); p += strlen(what))
+		n++;
+	return n;
+}
+
+static void test_status_watch_redraws_on_a_terminal(void **state)
+{
+	(void)state;
+	int master;
+	pid_t pid = forkpty(&master, NULL, NULL, NULL);
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		execl(RTCTL_BIN, "rtctl", "-c", "config/sim.ini", "--instance", "tnoneXwatch",
+		      "--socket", NOSOCK, "status", "--watch", "0.1", "--count", "3", (char *)NULL);
+		_exit(127);
+	}
+	static char out[1 << 16];
+	size_t n = 0;
+	int64_t end = mono_ms() + 10000;
+	for (;;) {
+		struct pollfd p = { .fd = master, .events = POLLIN };
+		int rc = poll(&p, 1, 200);
+		if (rc > 0) {
+			ssize_t k = read(master, out + n, sizeof out - 1 - n);
+			if (k <= 0)
+				break; /* EIO: the child closed the terminal */
+			n += (size_t)k;
+		}
+		assert_true(mono_ms() < end);
+	}
+	out[n] = '\0';
+	close(master);
+	int st = tu_wait_child(pid, 5000);
+	assert_true(WIFEXITED(st));
+	assert_int_equal(WEXITSTATUS(st), 0);
+	int clears = count_of(out, "\033[H\033[2J"), blocks = count_of(out, "rtrig status:");
+	print_message("on a pty: %d blocks, %d redraws (%zu bytes)\n", blocks, clears, n);
+	assert_int_equal(blocks, 3);
+	assert_int_equal(clears, 3);
+	/* each block follows its clear */
+	assert_true(strstr(out, "\033[H\033[2J") < strstr(out, "rtrig status:"));
+}
+
 int main(void)
 {
 	tu_filter_from_env();
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_help_and_parser_agree),
 		cmocka_unit_test(test_rtloop_down_names_the_unit),
+		cmocka_unit_test(test_status_watch_redraws_on_a_terminal),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
