@@ -4,7 +4,9 @@
  * order and complete; closing the far end (the adapter unplugged) is
  * reported as lost, reopening fails while the device is gone and succeeds
  * once it is back (the symlink the config names points at a new pty),
- * without the link being set up again; a port left with hardware and
+ * without the link being set up again; while it stays gone the attempts
+ * back off, doubling from 100 ms to the 5 s cap, each no sooner than the
+ * wait it announced, and an open starts the back-off over; a port left with hardware and
  * software flow control, two stop bits and a wrong rate by its last user
  * is set to raw 8N1 at the configured rate with no flow control, the
  * settings read back, and the bytes already waiting in it are kept (frames
@@ -18,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <termios.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "drivers/xbee/serial_link.h"
@@ -119,6 +122,77 @@ static void test_bytes_loss_and_reopen(void **state)
 	unlink(link);
 }
 
+static int64_t mono_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+struct attempts {
+	int n;
+	int retry_ms[16];
+	int64_t t_ns[16];
+};
+
+static void on_attempt(void *arg, enum serial_event ev, const char *msg)
+{
+	struct attempts *a = arg;
+	const char *r = strstr(msg, "retrying in ");
+	if (ev != SERIAL_OPEN_FAILED || a->n >= 16 || !r)
+		return;
+	a->retry_ms[a->n] = atoi(r + strlen("retrying in "));
+	a->t_ns[a->n++] = mono_ns();
+}
+
+static void test_reopen_backs_off(void **state)
+{
+	(void)state;
+	char link[64];
+	snprintf(link, sizeof link, "/tmp/rtrig-xbee-backoff.%d", (int)getpid());
+	unlink(link);
+	static struct attempts a;
+	struct serial_link l;
+	char err[SERIAL_ERR_MAX];
+	/* the device absent from the start: the first attempt fails at once */
+	assert_int_equal(serial_link_init(&l, link, 115200, NULL, on_attempt, &a, err), 0);
+	for (int t = 0; t < 3000 && a.n < 5; t += 10)
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	assert_int_equal(a.n, 5);
+	for (int i = 0; i < 5; i++)
+		assert_int_equal(a.retry_ms[i], SERIAL_BACKOFF_MIN_MS << i);
+	for (int i = 1; i < 5; i++) {
+		double gap_ms = (double)(a.t_ns[i] - a.t_ns[i - 1]) * 1e-6;
+		print_message("attempt %d: %.0f ms after the one before (announced %d ms)\n", i + 1,
+			      gap_ms, a.retry_ms[i - 1]);
+		assert_true(gap_ms >= a.retry_ms[i - 1] - 1);       /* never sooner */
+		assert_true(gap_ms <= a.retry_ms[i - 1] + 500);     /* scheduling slack only */
+	}
+	/* the cap: from 4 s the next wait is 5 s and stays there */
+	l.backoff_ms = 4000;
+	l.retry_at_ns = 0;
+	int n0 = a.n;
+	for (int t = 0; t < 500 && a.n < n0 + 1; t += 10)
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	assert_int_equal(a.retry_ms[n0], 4000);
+	assert_int_equal(l.backoff_ms, SERIAL_BACKOFF_MAX_MS);
+	l.retry_at_ns = 0;
+	for (int t = 0; t < 500 && a.n < n0 + 2; t += 10)
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	assert_int_equal(a.retry_ms[n0 + 1], SERIAL_BACKOFF_MAX_MS);
+	assert_int_equal(l.backoff_ms, SERIAL_BACKOFF_MAX_MS);
+	/* back: opened at the next attempt, the back-off starts over */
+	int master = new_pty(link);
+	l.retry_at_ns = 0;
+	for (int t = 0; t < 500 && l.opens < 1; t += 10)
+		assert_int_equal(serial_link_run(&l, 10), 0);
+	assert_int_equal(l.opens, 1);
+	assert_int_equal(l.backoff_ms, SERIAL_BACKOFF_MIN_MS);
+	serial_link_close(&l);
+	close(master);
+	unlink(link);
+}
+
 static void test_port_left_dirty_is_reset(void **state)
 {
 	(void)state;
@@ -183,6 +257,7 @@ int main(void)
 	tu_filter_from_env();
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_bytes_loss_and_reopen),
+		cmocka_unit_test(test_reopen_backs_off),
 		cmocka_unit_test(test_port_left_dirty_is_reset),
 		cmocka_unit_test(test_refusals),
 	};
