@@ -95,20 +95,23 @@ int rtl_chan_attach(struct bus_reader *out[CTL_CHAN_COUNT], const char *instance
 		double waited = (double)(now.tv_sec - t0.tv_sec) + 1e-9 * (double)(now.tv_nsec - t0.tv_nsec);
 		if (waited >= timeout_s || stopped) {
 			size_t len = (size_t)snprintf(err, CFG_ERR_MAX,
-						      "%s after %.1f s, no writer for:",
-						      stopped ? "interrupted" : "gave up",
+						      stopped ? "stopped after %.1f s of waiting for:"
+							      : "gave up after %.1f s, no writer for:",
 						      waited);
 			for (int ch = 0; ch < CTL_CHAN_COUNT && len < CFG_ERR_MAX; ch++)
 				if (!out[ch])
 					len += (size_t)snprintf(err + len, CFG_ERR_MAX - len, " %s",
 								why[ch]);
-			if (len < CFG_ERR_MAX)
+			if (len < CFG_ERR_MAX && stopped)
+				snprintf(err + len, CFG_ERR_MAX - len,
+					 " on bus instance \"%s\"; nothing was started", instance);
+			else if (len < CFG_ERR_MAX)
 				snprintf(err + len, CFG_ERR_MAX - len,
 					 " on bus instance \"%s\": start those drivers (or rigsim), "
 					 "check bus.instance, or raise rtloop.attach_timeout_s",
 					 instance);
 			rtl_chan_close(out);
-			return -1;
+			return stopped ? 1 : -1;
 		}
 		if (!said) {
 			fprintf(stderr, "rtloop: waiting up to %.1f s for the device channels:",

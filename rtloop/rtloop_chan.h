@@ -59,8 +59,10 @@ uint32_t rtl_chan_size(enum ctl_chan ch);
  * Opens a reader on each device channel of `instance`, waiting up to
  * timeout_s for writers that have not created theirs yet (polling every
  * 10 ms; stop_fd, if >= 0 and readable (a signalfd), abandons the wait). Prints one
- * line to stderr when it has to wait. 0, or -1 with err naming each missing
- * channel, why, and the fix. On failure nothing stays open.
+ * line to stderr when it has to wait. 0; 1 when a signal stopped the wait (a
+ * stop asked for, not a failure: err names what was still missing); or -1
+ * with err naming each missing channel, why, and the fix. Unless 0,
+ * nothing stays open.
  */
 int rtl_chan_attach(struct bus_reader *out[CTL_CHAN_COUNT], const char *instance,
 		    double timeout_s, int stop_fd, char err[CFG_ERR_MAX]);

@@ -118,10 +118,13 @@ static int open_bus(struct daemon *d)
 	}
 	rtl_mbox_init(d->mbox);
 	struct rtl_chans *ch = &d->rt->chans;
-	if (rtl_chan_attach(ch->r, c->off.rtl.bus.instance, c->off.rtl.rt.attach_timeout_s, d->sigfd, err) < 0 ||
-	    rtl_chan_attach(d->mine, c->off.rtl.bus.instance, 0, -1, err) < 0) {
+	int at = rtl_chan_attach(ch->r, c->off.rtl.bus.instance, c->off.rtl.rt.attach_timeout_s,
+				 d->sigfd, err);
+	if (at == 0 && rtl_chan_attach(d->mine, c->off.rtl.bus.instance, 0, -1, err) != 0)
+		at = -1;
+	if (at != 0) {
 		fprintf(stderr, "rtloop: %s\n", err);
-		return -1;
+		return at; /* 1: stopped while waiting, not a failure */
 	}
 	memcpy(ch->window_ns, c->window_ns, sizeof ch->window_ns);
 	atomic_init(&ch->dead, 0);
@@ -315,13 +318,14 @@ int rtl_daemon_run(struct rtl_config *cfg)
 	d.nschemas = rtl_schemas(cfg, d.schemas);
 	rt_notify_init(&d.notify, "rtloop");
 	int rc = block_signals(&d) < 0 ? 1 : realtime_checks(&d);
-	if (rc == 0 && open_bus(&d) < 0)
+	int ob = rc == 0 ? open_bus(&d) : 0;
+	if (ob < 0)
 		rc = 1;
-	if (rc == 0) {
+	if (rc == 0 && ob == 0) { /* ob 1: stopped before the start, exit 0 */
 		int s = start(&d);
 		rc = s < 0 ? 1 : s;
 	}
-	if (rc == 0)
+	if (rc == 0 && ob == 0)
 		rc = main_loop(&d);
 	teardown(&d);
 	return rc;

@@ -13,7 +13,8 @@
 #define WAIT_STEP_MS 10
 #define DEAD_CHECK_NS (20 * 1000000LL)
 
-/* Waits for gpio-in to have a writer. 0, or -1 with err. */
+/* Waits for gpio-in to have a writer. 0; 1 when a signal stopped the wait
+ * (err says so); -1 with err. */
 static int wait_gpio_in(const char *inst, double timeout_s, int stop_fd, char err[STEPPERD_ERR_MAX])
 {
 	int64_t t0 = bus_now_ns();
@@ -33,13 +34,20 @@ static int wait_gpio_in(const char *inst, double timeout_s, int stop_fd, char er
 		double waited = (double)(bus_now_ns() - t0) * 1e-9;
 		struct pollfd pfd = { .fd = stop_fd, .events = POLLIN };
 		bool stopped = stop_fd >= 0 && poll(&pfd, 1, 0) > 0;
-		if (waited >= timeout_s || stopped) {
+		if (stopped) {
 			snprintf(err, STEPPERD_ERR_MAX,
-				 "%s after %.1f s: the virtual GPIO chip's inputs (channel %s on bus "
-				 "instance \"%s\") have no writer: start rigsim first (it plays the "
-				 "limit switches and counts the steps), check bus.instance, or raise "
-				 "stepperd.attach_timeout_s",
-				 stopped ? "interrupted" : "gave up", waited, CH_GPIO_IN, inst);
+				 "stopped after %.1f s of waiting for rigsim's virtual GPIO chip "
+				 "(channel %s on bus instance \"%s\"); nothing was started",
+				 waited, CH_GPIO_IN, inst);
+			return 1;
+		}
+		if (waited >= timeout_s) {
+			snprintf(err, STEPPERD_ERR_MAX,
+				 "gave up after %.1f s: the virtual GPIO chip's inputs (channel %s on "
+				 "bus instance \"%s\") have no writer: start rigsim first (it plays "
+				 "the limit switches and counts the steps), check bus.instance, or "
+				 "raise stepperd.attach_timeout_s",
+				 waited, CH_GPIO_IN, inst);
 			return -1;
 		}
 		if (!said) {
@@ -74,8 +82,9 @@ int stepperd_port_open(struct gpio_port *p, const struct stepperd_config *c, int
 	/* at open: STEP low, DIR low, the driver disabled */
 	uint32_t initial = s->enable_active_low ? GPIO_OUT_ENABLE : 0;
 	if (s->gpio == STEPPERD_GPIO_VIRTUAL) {
-		if (wait_gpio_in(c->off.rtl.bus.instance, s->attach_timeout_s, stop_fd, err) < 0)
-			return -1;
+		int w = wait_gpio_in(c->off.rtl.bus.instance, s->attach_timeout_s, stop_fd, err);
+		if (w != 0)
+			return w;
 		if (gpio_port_open_virtual(p, c->off.rtl.bus.instance, c->bus_gid, initial, gerr) < 0) {
 			snprintf(err, STEPPERD_ERR_MAX, "%s", gerr);
 			return -1;

@@ -26,7 +26,9 @@
 
 /*
  * Opens the port of c->off.stepperd.gpio. stop_fd (a signalfd, or -1) is
- * watched while waiting for rigsim. 0, or -1 with err (no "stepperd: ").
+ * watched while waiting for rigsim. 0; 1 when a signal stopped the wait (a
+ * stop asked for, not a failure; err says so); -1 with err (no
+ * "stepperd: ").
  */
 int stepperd_port_open(struct gpio_port *p, const struct stepperd_config *c, int stop_fd,
 		       char err[STEPPERD_ERR_MAX]);

@@ -107,9 +107,10 @@ static int open_io(struct daemon *d)
 		return -1;
 	}
 	memset(d->pulse, 0, sizeof *d->pulse); /* every page faulted in now */
-	if (stepperd_port_open(&d->port, c, d->sigfd, err) < 0) {
+	int po = stepperd_port_open(&d->port, c, d->sigfd, err);
+	if (po != 0) {
 		fprintf(stderr, "stepperd: %s\n", err);
-		return -1;
+		return po;
 	}
 	d->port_open = true;
 	stepperd_pulse_init(d->pulse, &c->pulse, &d->port, NULL);
@@ -320,13 +321,14 @@ int stepperd_daemon_run(const struct stepperd_config *cfg)
 	d.sigfd = -1;
 	rt_notify_init(&d.notify, "stepperd");
 	int rc = block_signals(&d) < 0 ? 1 : realtime_checks(&d);
-	if (rc == 0 && open_io(&d) < 0)
+	int io = rc == 0 ? open_io(&d) : 0;
+	if (io < 0)
 		rc = 1;
-	if (rc == 0) {
+	if (rc == 0 && io == 0) { /* io 1: stopped before the start, exit 0 */
 		int s = start(&d);
 		rc = s < 0 ? 1 : s;
 	}
-	if (rc == 0)
+	if (rc == 0 && io == 0)
 		rc = main_loop(&d);
 	teardown(&d, rc);
 	return rc;

@@ -10,7 +10,8 @@
  *    periods plus rtloop.stale_margin_s, each channel its own; a period
  *    changed moves its window; an explicit window is taken as given;
  *  - missing device channels: exit 1 after rtloop.attach_timeout_s with a
- *    message naming each channel and the fix;
+ *    message naming each channel and the fix; SIGTERM while it waits is a
+ *    stop, not a failure: exit 0, saying what was still missing;
  *  - run as an unprivileged user (nobody): it says once that it runs
  *    degraded and why, and runs (status says so); with
  *    rtloop.refuse_degraded it exits 2 with the reason;
@@ -18,6 +19,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -134,6 +136,29 @@ static void test_missing_channels_time_out(void **state)
 	assert_non_null(strstr(out, "no writer for: xbee (xbeed) servo (servod) loadcell (loadcelld) "
 				    "stepper (stepperd)"));
 	assert_non_null(strstr(out, "raise rtloop.attach_timeout_s"));
+
+	/* stopped while it waits (systemctl stop during bring-up): not a
+	 * failure, exit 0, saying what it still waited for */
+	snprintf(ini, sizeof ini,
+		 "[rtloop]\nattach_timeout_s = 30\nsocket_path = /tmp/rtd-none.sock\n[bus]\n"
+		 "instance = %s\n",
+		 inst);
+	char logp[96];
+	snprintf(logp, sizeof logp, "/tmp/rtd-stop.%d.log", (int)getpid());
+	const char *args[] = { rtd_rtloop_bin, "-c", write_ini(ini), NULL };
+	const struct tu_spawn_opts o = { .log_path = logp };
+	pid_t pid = tu_spawn(args, &o, NULL);
+	assert_true(tu_file_has(logp, "rtloop", "waiting up to 30.0 s", 5000));
+	assert_int_equal(kill(pid, SIGTERM), 0);
+	int st = tu_wait_child(pid, 5000);
+	unlink(path);
+	const char *log = tu_file_text(logp);
+	if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
+		fail_msg("rtloop stopped while waiting: status 0x%x:\n%s", st, log);
+	assert_non_null(strstr(log, "rtloop: stopped after "));
+	assert_non_null(strstr(log, "of waiting for: xbee (xbeed)"));
+	assert_non_null(strstr(log, "nothing was started"));
+	unlink(logp);
 }
 
 static struct rtd H;

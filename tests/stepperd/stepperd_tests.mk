@@ -12,6 +12,7 @@ SD_RIG := tests/stepperd/sd_rig.c
 $(eval $(call test_prog,test_stepperd_daemon,tests/stepperd/test_stepperd_daemon.c $(SD_RIG),$(LIBBUS),-lm))
 $(TESTBIN)/test_stepperd_daemon: | $(STEPPERD)
 $(OBJ)/tests/stepperd/sd_rig.o: CPPFLAGS += -DSTEPPERD_BIN='"$(STEPPERD)"'
+$(OBJ)/tests/stepperd/test_stepperd_hw.o: CPPFLAGS += -DSTEPPERD_BIN='"$(STEPPERD)"'
 TESTS += test_stepperd_daemon
 
 # The libgpiod path (skipped without a chip) and the refusals before start.

@@ -8,12 +8,13 @@
  *  - gpio_port_open_hw on a missing chip fails with a message naming the
  *    chip and the fix, and stepperd with gpio = hw exits 1 with it;
  *  - virtual without rigsim: exit 1 after stepperd.attach_timeout_s,
- *    naming rigsim;
+ *    naming rigsim; SIGTERM while it waits: exit 0 (a stop, not a failure);
  *  - configuration errors exit 2 as "stepperd: FILE:LINE: key: problem"
  *    (schema) or "stepperd: FILE: key: problem" (cross-key), --set errors
  *    name the override; --help and --dump-config exit 0.
  */
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -122,6 +123,23 @@ static void test_virtual_without_rigsim_names_it(void **state)
 	assert_int_equal(rc, 1);
 	assert_non_null(strstr(out, "start rigsim first"));
 	assert_non_null(strstr(out, "stepperd.attach_timeout_s"));
+
+	/* stopped while it waits: a stop asked for, exit 0 */
+	char logp[96];
+	snprintf(logp, sizeof logp, "/tmp/sd-stop.%d.log", (int)getpid());
+	const char *args[] = { STEPPERD_BIN, "-c", "config/sim.ini", "--set", "stepperd.gpio=virtual",
+			       "--set", set, "--set", "stepperd.attach_timeout_s=30", NULL };
+	const struct tu_spawn_opts o = { .log_path = logp };
+	pid_t pid = tu_spawn(args, &o, NULL);
+	assert_true(tu_file_has(logp, "stepperd", "waiting up to 30.0 s", 5000));
+	assert_int_equal(kill(pid, SIGTERM), 0);
+	int st = tu_wait_child(pid, 5000);
+	const char *log = tu_file_text(logp);
+	if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
+		fail_msg("stepperd stopped while waiting: status 0x%x:\n%s", st, log);
+	assert_non_null(strstr(log, "stepperd: stopped after "));
+	assert_non_null(strstr(log, "nothing was started"));
+	unlink(logp);
 }
 
 static char path[96];
