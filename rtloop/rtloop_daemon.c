@@ -103,7 +103,8 @@ static int realtime_checks(struct daemon *d)
 	return rt_proc_verdict(&d->proc, "rtloop", "rtloop.refuse_degraded", p->refuse_degraded, true);
 }
 
-/* Step 4; 0 or -1 (message printed). */
+/* Step 4; 0, 1 when a signal stopped the wait for the device channels (a
+ * stop, not a failure), or -1 (message printed). */
 static int open_bus(struct daemon *d)
 {
 	struct rtl_config *c = d->cfg;
@@ -116,6 +117,7 @@ static int open_bus(struct daemon *d)
 		fprintf(stderr, "rtloop: out of memory\n");
 		return -1;
 	}
+	sock_server_init(d->srv); /* teardown() may close it before start() opens it */
 	rtl_mbox_init(d->mbox);
 	struct rtl_chans *ch = &d->rt->chans;
 	int at = rtl_chan_attach(ch->r, c->off.rtl.bus.instance, c->off.rtl.rt.attach_timeout_s,

@@ -16,8 +16,10 @@
  *      the thread stops after publishing that state; everything is closed.
  *      A second signal skips the wait.
  *
- * Exit status: 0 clean stop; 1 a runtime failure (channels missing, socket,
- * bus, rest not reached); 2 refused to run degraded.
+ * Exit status: 0 clean stop (also by a signal while it still waited for
+ * the device channels: nothing was started); 1 a runtime failure (channels
+ * missing after attach_timeout_s, socket, bus, rest not reached); 2 refused
+ * to run degraded.
  */
 #ifndef RTRIG_RTLOOP_RTLOOP_DAEMON_H
 #define RTRIG_RTLOOP_RTLOOP_DAEMON_H

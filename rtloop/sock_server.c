@@ -112,14 +112,19 @@ static int clear_stale(const char *path, char err[SOCK_ERR_MAX])
 	return 0;
 }
 
-int sock_server_open(struct sock_server *s, const char *path, int mode, gid_t group,
-		     const char *group_name, sock_line_fn on_line, void *arg,
-		     char err[SOCK_ERR_MAX])
+void sock_server_init(struct sock_server *s)
 {
 	memset(s, 0, sizeof *s);
 	s->lfd = -1;
 	for (int i = 0; i < SOCK_MAX_CLIENTS; i++)
 		s->c[i].fd = -1;
+}
+
+int sock_server_open(struct sock_server *s, const char *path, int mode, gid_t group,
+		     const char *group_name, sock_line_fn on_line, void *arg,
+		     char err[SOCK_ERR_MAX])
+{
+	sock_server_init(s);
 	s->group = group;
 	snprintf(s->group_name, sizeof s->group_name, "%s", group_name ? group_name : "");
 	s->on_line = on_line;

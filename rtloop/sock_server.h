@@ -62,6 +62,10 @@ struct sock_server {
 	void *arg;
 };
 
+/* The closed state (no socket, no client): what sock_server_close() may be
+ * called on before, or without, sock_server_open(). */
+void sock_server_init(struct sock_server *s);
+
 /* Creates, binds and listens. file_group: group of the socket file
  * ((gid_t)-1: leave). 0, or -1 with err naming the path, reason and fix. */
 int sock_server_open(struct sock_server *s, const char *path, int mode, gid_t group,

@@ -2,9 +2,11 @@
  * can_hub.c - the emulator's CAN hub (see can_hub.h).
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <poll.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -20,25 +22,65 @@ static int64_t mono_ns(void)
 	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
-/* 1 when a hub accepts connections at a, 0 when nothing listens there
- * (ECONNREFUSED: the socket of a hub that died), -errno when it cannot tell. */
-static int hub_listening(const struct sockaddr_un *a)
+/* Removes PATH.lock and drops the lock (in that order: whoever opens the
+ * name next gets a new file, never this one unlocked). */
+static void unlock(const char *path, int fd)
 {
-	int fd = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-	if (fd < 0)
-		return -errno;
-	int rc = 1;
-	/* a listener with a full backlog answers EAGAIN: alive all the same */
-	if (connect(fd, (const struct sockaddr *)a, sizeof *a) < 0 && errno != EAGAIN)
-		rc = errno == ECONNREFUSED ? 0 : -errno;
+	char lockp[sizeof ((struct sockaddr_un *)0)->sun_path + 8];
+	snprintf(lockp, sizeof lockp, "%s.lock", path);
+	if (unlink(lockp) < 0 && errno != ENOENT)
+		fprintf(stderr, "CAN hub %s: cannot remove %s: %s\n", path, lockp, strerror(errno));
 	close(fd);
-	return rc;
+}
+
+/* PATH.lock, locked (flock, exclusive) for the hub's lifetime with the
+ * hub's pid in it: a second hub on the path is refused by the lock, never
+ * by probing the live hub's socket (which would disturb it), and two hubs
+ * starting on a dead hub's socket cannot both take it. The fd, or -1. */
+static int take_lock(const char *path, char err[CAN_PORT_ERR_MAX])
+{
+	char lockp[sizeof ((struct sockaddr_un *)0)->sun_path + 8];
+	snprintf(lockp, sizeof lockp, "%s.lock", path);
+	int fd = open(lockp, O_RDWR | O_CREAT | O_CLOEXEC, 0640);
+	if (fd < 0) {
+		snprintf(err, CAN_PORT_ERR_MAX,
+			 "CAN hub %s: cannot open its lock file %s: %s (the directory must be "
+			 "writable by the hub)",
+			 path, lockp, strerror(errno));
+		return -1;
+	}
+	if (flock(fd, LOCK_EX | LOCK_NB) < 0) {
+		int e = errno;
+		char pid[24] = "";
+		ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
+		pid[n > 0 ? n : 0] = '\0';
+		pid[strcspn(pid, "\n")] = '\0';
+		if (e == EWOULDBLOCK)
+			snprintf(err, CAN_PORT_ERR_MAX,
+				 "CAN hub %s: another hub%s%s%s serves this path (%s is locked): "
+				 "stop it, or give this one another path",
+				 path, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "", lockp);
+		else
+			snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot lock %s: %s", path,
+				 lockp, strerror(e));
+		close(fd);
+		return -1;
+	}
+	char pid[24];
+	int len = snprintf(pid, sizeof pid, "%d\n", (int)getpid());
+	if (ftruncate(fd, 0) < 0 || pwrite(fd, pid, (size_t)len, 0) != len) {
+		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot write its pid into %s: %s",
+			 path, lockp, strerror(errno));
+		close(fd);
+		return -1;
+	}
+	return fd;
 }
 
 int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX])
 {
 	memset(h, 0, sizeof *h);
-	h->listen_fd = -1;
+	h->listen_fd = h->lock_fd = -1;
 	struct sockaddr_un a = { .sun_family = AF_UNIX };
 	if (strlen(path) >= sizeof a.sun_path) {
 		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %.60s...: path too long", path);
@@ -46,44 +88,42 @@ int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX]
 	}
 	memcpy(a.sun_path, path, strlen(path) + 1);
 	snprintf(h->path, sizeof h->path, "%s", path);
+	int lk = take_lock(path, err);
+	if (lk < 0)
+		return -1;
+	/* the path is ours: a socket there is a dead hub's */
+	struct stat st;
+	if (lstat(path, &st) == 0) {
+		if (!S_ISSOCK(st.st_mode)) {
+			snprintf(err, CAN_PORT_ERR_MAX,
+				 "CAN hub %s: the path exists and is not a socket: remove it, or "
+				 "give the hub another path",
+				 path);
+			goto fail_lock;
+		}
+		if (unlink(path) < 0 && errno != ENOENT) {
+			snprintf(err, CAN_PORT_ERR_MAX,
+				 "CAN hub %s: cannot remove a dead hub's socket: %s", path,
+				 strerror(errno));
+			goto fail_lock;
+		}
+	}
 	int fd = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
 	if (fd < 0) {
 		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: socket: %s", path, strerror(errno));
-		return -1;
-	}
-	struct stat st;
-	if (lstat(path, &st) == 0 && S_ISSOCK(st.st_mode)) {
-		/* a socket left by a hub that died is replaced; one a live hub
-		 * listens on is not taken from it */
-		int live = hub_listening(&a);
-		if (live != 0) {
-			if (live > 0)
-				snprintf(err, CAN_PORT_ERR_MAX,
-					 "CAN hub %s: another hub is listening there (stop it, or "
-					 "give this one another path)",
-					 path);
-			else
-				snprintf(err, CAN_PORT_ERR_MAX,
-					 "CAN hub %s: cannot tell whether a hub listens there: %s",
-					 path, strerror(-live));
-			close(fd);
-			return -1;
-		}
-		if (unlink(path) < 0) {
-			snprintf(err, CAN_PORT_ERR_MAX,
-				 "CAN hub %s: cannot remove the old socket: %s", path,
-				 strerror(errno));
-			close(fd);
-			return -1;
-		}
+		goto fail_lock;
 	}
 	if (bind(fd, (struct sockaddr *)&a, sizeof a) < 0 || listen(fd, 16) < 0) {
 		snprintf(err, CAN_PORT_ERR_MAX, "CAN hub %s: cannot listen: %s", path, strerror(errno));
 		close(fd);
-		return -1;
+		goto fail_lock;
 	}
 	h->listen_fd = fd;
+	h->lock_fd = lk;
 	return 0;
+fail_lock:
+	unlock(path, lk);
+	return -1;
 }
 
 static void drop_client(struct can_hub *h, int i)
@@ -288,7 +328,12 @@ void can_hub_close(struct can_hub *h)
 	h->nclients = 0;
 	if (h->listen_fd >= 0) {
 		close(h->listen_fd);
-		unlink(h->path);
+		if (unlink(h->path) < 0 && errno != ENOENT)
+			fprintf(stderr, "CAN hub %s: cannot remove its socket: %s\n", h->path,
+				strerror(errno));
 	}
 	h->listen_fd = -1;
+	if (h->lock_fd >= 0)
+		unlock(h->path, h->lock_fd);
+	h->lock_fd = -1;
 }

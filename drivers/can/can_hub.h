@@ -45,6 +45,7 @@
 
 struct can_hub {
 	int listen_fd;
+	int lock_fd;                  /* PATH.lock, flocked while the hub lives */
 	int fds[CAN_HUB_MAX_CLIENTS];
 	uint64_t dropped[CAN_HUB_MAX_CLIENTS];
 	int pending_err[CAN_HUB_MAX_CLIENTS];  /* errno owed to the client, 0: none */
@@ -60,7 +61,8 @@ struct can_hub {
 };
 
 /* Listens on path, replacing the socket file of a hub that died; refuses a
- * path a live hub listens on. 0, or -1 with err. */
+ * path another live hub serves (PATH.lock, flocked for the hub's lifetime,
+ * holds its pid; removed by can_hub_close). 0, or -1 with err. */
 int can_hub_open(struct can_hub *h, const char *path, char err[CAN_PORT_ERR_MAX]);
 /* Serves for up to timeout_ms (accepts, relays). 0, or -errno. */
 int can_hub_run(struct can_hub *h, int timeout_ms);

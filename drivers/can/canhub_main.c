@@ -4,8 +4,8 @@
  * SIGINT or SIGTERM, then removes its socket and prints what it relayed.
  * Exit status 0; 2 for a bad command line (a path that is empty, too long
  * for a Unix socket or not printable ASCII, an unknown option); 1 when it
- * cannot listen (a missing directory, another hub live on the path) or
- * serving fails.
+ * cannot listen (a missing directory, another hub serving the path: its
+ * PATH.lock is held) or serving fails.
  */
 #include <signal.h>
 #include <stdio.h>
@@ -65,7 +65,7 @@ int main(int argc, char **argv)
 	struct sigaction sa = { .sa_handler = on_signal };
 	if (sigaction(SIGINT, &sa, NULL) < 0 || sigaction(SIGTERM, &sa, NULL) < 0) {
 		perror("canhub: sigaction");
-		return 2;
+		return 1;
 	}
 	static struct can_hub h;
 	char err[CAN_PORT_ERR_MAX];

@@ -91,7 +91,7 @@ static unsigned error_frame(struct lcd_core *c, const struct can_frame *f, int64
 		return LCD_EV_ERROR_FRAME;
 	c->rec.h.t_ns = t_ns;
 	c->rec.flags = flags_now(c);
-	return LCD_EV_ERROR_FRAME | LCD_EV_RECORD;
+	return LCD_EV_ERROR_FRAME | LCD_EV_RECORD | (c->bus_bad ? 0 : LCD_EV_BUS_OK);
 }
 
 static uint32_t flags_now(const struct lcd_core *c)
@@ -130,8 +130,10 @@ unsigned lcd_core_frame(struct lcd_core *c, const struct can_frame *f, int64_t t
 	unsigned ev = LCD_EV_RECORD;
 	/* data flowing for a window after the last bus error: the bus is back
 	 * (a controller that restarts without saying so) */
-	if (c->bus_bad && t_ns - c->bus_err_ns >= c->watch.stale_ns)
+	if (c->bus_bad && t_ns - c->bus_err_ns >= c->watch.stale_ns) {
 		c->bus_bad = false;
+		ev |= LCD_EV_BUS_OK;
+	}
 	if (c->n.frames++ == 0)
 		ev |= LCD_EV_FIRST_FRAME;
 	switch (lcd_watch_frame(&c->watch, r.raw_force, r.raw_torque, t_ns)) {

@@ -3,7 +3,7 @@
  * records out. Each frame of the layout's COB-ID is decoded (lc_frame),
  * scaled to N and N*m, tared (lc_tare) and judged (over range; silent and
  * frozen, loadcelld_watch) into one struct ch_loadcell_rec; error frames
- * and garbage are counted; tare requests come from SIGUSR1, from the cmd
+ * and garbage are counted, bus-off and error-passive flagged (BUS_OFF); tare requests come from SIGUSR1, from the cmd
  * channel's tare_seq, and from tare_at_start.
  *
  * Record contents (c->rec after an event with LCD_EV_RECORD):
@@ -65,6 +65,7 @@ enum {
 	LCD_EV_ERROR_FRAME = 1u << 10, /* its CANE_* bits in c->last_error_bits */
 	LCD_EV_GARBAGE = 1u << 11,     /* a frame of our COB-ID too short for the layout */
 	LCD_EV_CMD_BASELINE = 1u << 12, /* a tare_seq baseline taken (new cmd writer epoch) */
+	LCD_EV_BUS_OK = 1u << 13,      /* BUS_OFF cleared: restarted, or data flowing again */
 };
 
 struct lcd_counters {

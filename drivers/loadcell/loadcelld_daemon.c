@@ -160,12 +160,18 @@ static void on_events(struct lcd *d, unsigned ev, const struct can_frame *f, con
 		rt_notify_report(&d->notify, "CAN error frame on %s: %s%s (error frames %llu, bus-off %llu, "
 			  "error-passive %llu; the same state again is counted, not logged)",
 		       d->link.ifname, flags_text(c->last_error_bits, names, sizeof names),
-		       can_error_is_safety(c->last_error_bits) ? " (a safety event: frames may stop, "
-								  "staleness follows them)"
-							       : "",
+		       can_error_is_safety(c->last_error_bits)
+			       ? " (a safety event: the channel flags BUS_OFF, rtloop trips on it)"
+			       : "",
 		       (unsigned long long)c->n.error_frames, (unsigned long long)c->n.bus_off,
 		       (unsigned long long)c->n.error_passive);
 	}
+	if (ev & LCD_EV_BUS_OK)
+		rt_notify_report(&d->notify, "CAN bus on %s usable again (%s): BUS_OFF cleared",
+				 d->link.ifname,
+				 (ev & LCD_EV_ERROR_FRAME) ? "the controller restarted or is error-active"
+							   : "frames flowing a window after the last bus "
+							     "error");
 	if (ev & LCD_EV_CMD_BASELINE)
 		rt_notify_report(&d->notify, "cmd channel: tare_seq %u taken as the baseline (epoch %u); each change "
 			  "is a tare request",

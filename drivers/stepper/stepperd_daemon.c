@@ -96,7 +96,8 @@ static void restore_position(struct daemon *d)
 		(double)(bus_now_ns() - last.h.t_ns) * 1e-9);
 }
 
-/* Steps 3 and 4; 0 or -1 (message printed). */
+/* Steps 3 and 4; 0, 1 when a signal stopped the wait for rigsim (a stop,
+ * not a failure), or -1 (message printed). */
 static int open_io(struct daemon *d)
 {
 	const struct stepperd_config *c = d->cfg;

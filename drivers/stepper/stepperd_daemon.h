@@ -19,9 +19,10 @@
  *      the last record (state STOPPED), close. A second signal skips the
  *      wait (ENABLE is deasserted all the same).
  *
- * Exit status: 0 stopped cleanly; 1 a runtime failure (no GPIO chip, no
- * rigsim, bus error, the generator not stopped in time); 2 refused to run
- * degraded.
+ * Exit status: 0 stopped cleanly (also by a signal while it still waited
+ * for rigsim's chip: nothing was started); 1 a runtime failure (no GPIO
+ * chip, no rigsim within attach_timeout_s, bus error, the generator not
+ * stopped in time); 2 refused to run degraded.
  */
 #ifndef RTRIG_DRIVERS_STEPPER_STEPPERD_DAEMON_H
 #define RTRIG_DRIVERS_STEPPER_STEPPERD_DAEMON_H

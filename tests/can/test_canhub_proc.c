@@ -2,10 +2,11 @@
  * test_canhub_proc.c - the canhub program (build/bin/canhub PATH) as a
  * process: it listens once started, relays a frame between two ports of
  * the drivers' own transport (hub:PATH), refuses a second canhub on the
- * same live path (exit 1, the path and the fix named) without disturbing
- * the first, and on SIGTERM exits 0, removes its socket and prints what it
- * relayed; a socket left by a hub killed with SIGKILL is taken over by the
- * next one. Bad command lines: test_cli_abuse.
+ * same live path (exit 1, the path, the first's pid and the fix named)
+ * without disturbing the first, and on SIGTERM exits 0, removes its socket
+ * and its lock file and prints what it relayed; the socket and lock file
+ * left by a hub killed with SIGKILL are taken over by the next one; a path
+ * that is not a socket is refused, not removed. Bad command lines: test_cli_abuse.
  */
 #include <errno.h>
 #include <signal.h>
@@ -77,7 +78,9 @@ static void test_relays_refuses_a_second_and_cleans_up(void **state)
 	assert_true(WIFEXITED(st));
 	assert_int_equal(WEXITSTATUS(st), 1);
 	const char *why = tu_file_text(log2);
-	if (!strstr(why, "another hub is listening there") || !strstr(why, path))
+	char pidtext[32];
+	snprintf(pidtext, sizeof pidtext, "(pid %d)", (int)hub);
+	if (!strstr(why, "another hub") || !strstr(why, pidtext) || !strstr(why, path))
 		fail_msg("second canhub said: %s", why);
 	assert_int_equal(can_port_send(&b, &f), 0);
 	assert_int_equal(ct_recv_wait(&a, &g, &t), 1);
@@ -93,6 +96,9 @@ static void test_relays_refuses_a_second_and_cleans_up(void **state)
 	struct stat sb;
 	assert_int_equal(lstat(path, &sb), -1);
 	assert_int_equal(errno, ENOENT);
+	char lockp[128];
+	snprintf(lockp, sizeof lockp, "%s.lock", path);
+	assert_int_equal(lstat(lockp, &sb), -1); /* its lock file too */
 	const char *sum = strstr(tu_file_text(logp), "canhub: ");
 	unsigned long long relayed = 0, dropped = 1;
 	if (!sum || sscanf(sum, "canhub: %llu frames relayed, %llu dropped", &relayed, &dropped) != 2 ||
@@ -107,12 +113,24 @@ static void test_relays_refuses_a_second_and_cleans_up(void **state)
 	tu_wait_child(hub, 5000);
 	assert_int_equal(lstat(path, &sb), 0);
 	assert_true(S_ISSOCK(sb.st_mode));
+	assert_int_equal(lstat(lockp, &sb), 0); /* left, but no longer locked */
 	hub = start_hub(logp);
 	open_port_wait(&a);
 	can_port_close(&a);
 	assert_int_equal(kill(hub, SIGTERM), 0);
 	st = tu_wait_child(hub, 5000);
 	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+	/* a regular file where the socket would go: refused, left alone */
+	FILE *reg = fopen(path, "w");
+	assert_non_null(reg);
+	assert_int_equal(fclose(reg), 0);
+	pid_t third = start_hub(log2);
+	st = tu_wait_child(third, 5000);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+	assert_non_null(strstr(tu_file_text(log2), "exists and is not a socket"));
+	assert_int_equal(lstat(path, &sb), 0);
+	assert_true(S_ISREG(sb.st_mode));
+	unlink(path);
 	unlink(logp);
 	unlink(log2);
 }

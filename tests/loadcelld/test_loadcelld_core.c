@@ -186,7 +186,8 @@ static void test_error_frames(void **state)
 	assert_int_equal(c.n.frames, 0);
 	/* restarted: cleared at once */
 	can_error_frame(&e, CANE_RESTARTED);
-	assert_int_equal(lcd_core_frame(&c, &e, T0 + 3 * MS), LCD_EV_ERROR_FRAME | LCD_EV_RECORD);
+	assert_int_equal(lcd_core_frame(&c, &e, T0 + 3 * MS),
+			 LCD_EV_ERROR_FRAME | LCD_EV_RECORD | LCD_EV_BUS_OK);
 	assert_int_equal(c.rec.flags, CH_LOADCELL_STALE);
 	/* error-passive, then data frames: flagged until stale_s after the
 	 * last bus error */
@@ -194,12 +195,15 @@ static void test_error_frames(void **state)
 	const int64_t t_err = T0 + 4 * MS;
 	assert_int_equal(lcd_core_frame(&c, &e, t_err), LCD_EV_ERROR_FRAME | LCD_EV_RECORD);
 	const int64_t stale_ns = llround(p.stale_s * 1e9);
-	int i = 0;
+	int i = 0, cleared = 0;
 	for (int64_t t = t_err + MS; t < t_err + 2 * stale_ns; t += MS, i++) {
 		struct can_frame f = tpdo(0x182, 1000 + i, 2000 - i);
-		assert_true(lcd_core_frame(&c, &f, t) & LCD_EV_RECORD);
+		unsigned ev = lcd_core_frame(&c, &f, t);
+		assert_true(ev & LCD_EV_RECORD);
 		assert_int_equal(!!(c.rec.flags & CH_LOADCELL_BUS_OFF), t - t_err < stale_ns);
+		cleared += !!(ev & LCD_EV_BUS_OK); /* said once, at the frame that cleared it */
 	}
+	assert_int_equal(cleared, 1);
 	assert_int_equal(c.n.error_passive, 2);
 }
 

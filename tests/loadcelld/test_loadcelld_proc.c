@@ -357,6 +357,7 @@ static void test_garbage_and_error_frames(void **state)
 	 * after a window of data frames with no further bus error */
 	lcd_wait_flags(&rec, CH_LOADCELL_BUS_OFF, 0);
 	lcd_wait_flags(&rec, 0, CH_LOADCELL_BUS_OFF);
+	assert_true(lcd_log_has("BUS_OFF cleared", WAIT_MS));
 
 	/* frames keep flowing, none of the garbage became a record */
 	uint32_t counter = rec.sample_counter;
