@@ -2,7 +2,8 @@
  * test_fit_plateau.c - plateaus for the law fit: the screening rules and
  * their reasons (incomplete, off bottom, near zero speed, wrong sign; the
  * steadiness rule on the bit-speed std, with its floor, a plateau without
- * a std kept unjudged, none judged at speed_tol 0), the
+ * a std kept unjudged, none judged at speed_tol 0; from a table, a std of
+ * fewer than 2 samples unknown and an infinite one unsteady), the
  * weights (standard error of the mean TOB, floored, unweighted when a
  * plateau has no std), and the plateau finder on a synthetic sweep
  * recording: it keeps the steady parts of each step with the right means,
@@ -101,6 +102,37 @@ static void test_screen_steadiness(void **state)
 	const double floor = FIT_RPM_MIN * FIT_RAD_S_PER_RPM;
 	assert_true(fabs(fit_speed_rel_std(0.5 * floor, 0.01 * floor) - 0.01) < 1e-12);
 	assert_true(fabs(fit_speed_rel_std(-2 * floor, 0.01 * floor) - 0.005) < 1e-12);
+}
+
+/* From a table: the std of a plateau with fewer than 2 bit-speed samples
+ * (the writers put 0 there) is unknown, so the plateau is unjudged, never
+ * "perfectly steady"; an infinite std is unsteady, not unjudged. */
+static void test_table_speed_std_of_few_samples(void **state)
+{
+	(void)state;
+	const double wob[] = { 20, 20, 20, 20 }, w2[] = { 10.47, 10.47, 10.47, 10.47 },
+		     tob[] = { 0.04, 0.04, 0.04, 0.04 }, std[] = { 0, 0.1, INFINITY, 0.1 },
+		     n2[] = { 1, 50, 50, 0 };
+	const int line[] = { 2, 3, 4, 5 };
+	struct fit_plateau_cols c = { .wob = wob, .omega2 = w2, .tob = tob, .omega2_std = std,
+				      .n_omega2 = n2 };
+	struct fit_plateau *p = NULL;
+	assert_int_equal(fit_plateaus_from_table(&c, line, 4, &p), 0);
+	assert_true(isnan(p[0].omega2_std_rad_s));
+	assert_true(isnan(p[3].omega2_std_rad_s));
+	struct fit_screen_opts o = { .wob_min_n = FIT_WOB_MIN_N, .rpm_min = FIT_RPM_MIN,
+				     .speed_tol = FIT_SPEED_TOL };
+	assert_int_equal(fit_plateaus_screen(p, 4, &o), 3);
+	assert_true(p[0].kept && p[0].unjudged);
+	assert_true(p[1].kept && !p[1].unjudged && !p[1].unsteady); /* 0.1 / 10.47: 0.96% */
+	assert_true(!p[2].kept && p[2].unsteady);
+	assert_true(p[3].kept && p[3].unjudged);
+	free(p);
+	/* without the count column the std is taken as written */
+	c.n_omega2 = NULL;
+	assert_int_equal(fit_plateaus_from_table(&c, line, 4, &p), 0);
+	assert_true(p[0].omega2_std_rad_s == 0);
+	free(p);
 }
 
 static void test_weights_floor_and_fallback(void **state)
@@ -234,6 +266,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_screen),
 		cmocka_unit_test(test_screen_steadiness),
+		cmocka_unit_test(test_table_speed_std_of_few_samples),
 		cmocka_unit_test(test_weights_floor_and_fallback),
 		cmocka_unit_test(test_segment),
 	};

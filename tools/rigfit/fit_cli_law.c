@@ -144,7 +144,7 @@ static int plateaus(const struct law_opts *L, const char *path, struct fit_plate
 		{ FQ_TOB, "tob_nm", true, false },	  { FQ_PLATEAU, "plateau", false, false },
 		{ FQ_COMPLETE, "complete", false, false }, { FQ_TOB_STD, "tob_std_nm", false, false },
 		{ FQ_N_LOAD, "n_load", false, false },	  { FQ_OMEGA2_STD, "omega2_std_rad_s", false, false },
-		{ FQ_WOB_STD, "wob_std_n", false, false },
+		{ FQ_WOB_STD, "wob_std_n", false, false },	  { FQ_N_OMEGA2, "n_omega2", false, false },
 	};
 	const struct fit_col rcols[] = {
 		{ FQ_T, "t_s", true, false },
@@ -177,7 +177,7 @@ static int plateaus(const struct law_opts *L, const char *path, struct fit_plate
 		rc = fit_segment(&in, &L->seg, p, n, err) < 0 ? FIT_EXIT_USAGE : 0;
 	} else {
 		struct fit_plateau_cols pc = { t.col[0], t.col[1], t.col[2], t.col[3], t.col[4],
-					       t.col[5], t.col[6], t.col[7], t.col[8] };
+					       t.col[5], t.col[6], t.col[7], t.col[8], t.col[9] };
 		*n = t.nrows;
 		rc = fit_plateaus_from_table(&pc, t.line, t.nrows, p) < 0 ? FIT_EXIT_FAIL : 0;
 		snprintf(err, sizeof err, "out of memory");
@@ -282,8 +282,12 @@ int fit_cli_law(int argc, char **argv)
 	struct fit_law_result r;
 	char err[FIT_ERR_MAX];
 	if (fit_law(pt, m, &L.fit, &r, fitted, err) < 0) {
-		fprintf(stderr, "rigfit: %s: %s%s\n", path, unsteady ? "too few steady plateaus: " : "",
-			err);
+		/* the prefix only when the unsteady ones left too few for the
+		 * parameters and a residual variance (fit_law's count rule), not
+		 * on a fit that failed for another reason */
+		const bool few = m < (L.fit.fit_rpm0 ? 4u : 3u) + 1;
+		fprintf(stderr, "rigfit: %s: %s%s\n", path,
+			unsteady && few ? "too few steady plateaus: " : "", err);
 		fprintf(stderr, "rigfit: %zu of %zu %s kept:\n", m, n,
 			L.recording ? "stretches" : "plateaus");
 		print_dropped(p, n, L.recording);

@@ -35,6 +35,7 @@ static const struct {
 	[FQ_WINDUP] = { "windup", "windup_rad", "the windup",
 			{ { "rad", 1 }, { "deg", 3.14159265358979323846 / 180 } } },
 	[FQ_N_LOAD] = { "n_load", "n_load", "the load-cell sample count", { { "", 1 } } },
+	[FQ_N_OMEGA2] = { "n_omega2", "n_omega2", "the bit-speed sample count", { { "", 1 } } },
 	[FQ_COMPLETE] = { "complete", "complete", "the complete flag", { { "", 1 } } },
 	[FQ_PLATEAU] = { "plateau", "plateau", "the plateau number", { { "", 1 } } },
 };

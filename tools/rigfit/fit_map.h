@@ -4,7 +4,7 @@
  *
  * A logical name is a quantity's stem and a unit suffix: t_s, t_ms,
  * omega2_rad_s, omega2_rpm, wob_n, tob_nm, windup_rad, windup_deg, ... (a
- * few counts and flags have no unit: n_load, complete, plateau). A mapping
+ * few counts and flags have no unit: n_load, n_omega2, complete, plateau). A mapping
  * `--map LOGICAL=COLUMN` says which column of the file holds the quantity
  * in that unit; the reader converts it to SI as it reads. Each verb lists
  * the quantities it reads with rtrig's own column names as defaults, so a
@@ -38,6 +38,7 @@ enum fit_qty {
 	FQ_TOB_STD,
 	FQ_WINDUP,     /* spring windup theta1 - theta2, rad */
 	FQ_N_LOAD,     /* load-cell samples behind a plateau's means */
+	FQ_N_OMEGA2,   /* bit-speed samples behind a plateau's mean and std */
 	FQ_COMPLETE,   /* plateau recorded for its full time (0/1) */
 	FQ_PLATEAU,    /* plateau number */
 	FQ_COUNT

@@ -31,7 +31,11 @@ int fit_plateaus_from_table(const struct fit_plateau_cols *c, const int *line, s
 		p->omega2_rad_s = at(c->omega2, i, NAN);
 		p->tob_nm = at(c->tob, i, NAN);
 		p->tob_std_nm = at(c->tob_std, i, NAN);
-		p->omega2_std_rad_s = at(c->omega2_std, i, NAN);
+		/* an infinite std is a spread (unsteady); a negative one, or one
+		 * of fewer than 2 samples (the writers put 0 there), is none known */
+		p->omega2_std_rad_s = c->omega2_std && c->omega2_std[i] >= 0 ? c->omega2_std[i] : NAN;
+		if (at(c->n_omega2, i, 2) < 2)
+			p->omega2_std_rad_s = NAN;
 		p->wob_std_n = at(c->wob_std, i, NAN);
 		p->n = at(c->n_load, i, 0);
 		p->complete = at(c->complete, i, 1) != 0;
@@ -60,7 +64,7 @@ size_t fit_plateaus_screen(struct fit_plateau *p, size_t n, const struct fit_scr
 			continue;
 		double rpm = q->omega2_rad_s / FIT_RAD_S_PER_RPM;
 		double rel = fit_speed_rel_std(q->omega2_rad_s, q->omega2_std_rad_s);
-		bool judged = o->speed_tol > 0 && isfinite(rel);
+		bool judged = o->speed_tol > 0 && !isnan(rel); /* an infinite std is unsteady */
 		q->kept = q->unsteady = q->unjudged = false;
 		if (!q->complete)
 			snprintf(q->why, sizeof q->why,

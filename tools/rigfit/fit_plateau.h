@@ -75,11 +75,12 @@ void fit_unsteady_why(char *out, size_t n, double rel, double tol, bool up_to);
 
 /* Plateaus from a table read with the plateau columns (fit_col order:
  * wob, omega2, tob, then optional plateau, complete, tob_std, n_load,
- * omega2_std, wob_std: NULL columns are taken as unknown). *out is
+ * omega2_std, wob_std, n_omega2: NULL columns are taken as unknown; a speed
+ * std over fewer than 2 samples is unknown, whatever the column says). *out is
  * malloc'ed. 0 or -1 (out of memory). */
 struct fit_plateau_cols {
 	const double *wob, *omega2, *tob, *plateau, *complete, *tob_std, *n_load, *omega2_std,
-		*wob_std;
+		*wob_std, *n_omega2;
 };
 int fit_plateaus_from_table(const struct fit_plateau_cols *c, const int *line, size_t n,
 			    struct fit_plateau **out);
