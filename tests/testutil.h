@@ -80,6 +80,9 @@ const char *tu_file_text(const char *path);
  * so on stderr with the file's text (labelled who) and returns false. */
 bool tu_file_has(const char *path, const char *who, const char *what, int timeout_ms);
 
+/* CLOCK_MONOTONIC in ns (for tests that do not link the bus's bus_now_ns). */
+int64_t tu_mono_ns(void);
+
 /* Sleeps for ms milliseconds (restarting on signals). */
 void tu_sleep_ms(long ms);
 

@@ -24,7 +24,6 @@
 #include <string.h>
 #include <dirent.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -33,13 +32,6 @@
 
 #define SCENARIO "0 phase wob\n0 set wob_n=50 top_rpm=100\n0 mode wob\n" \
 		 "30 phase feedback\n30 mode feedback\n90 end\n"
-
-static int64_t mono_ns(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
 
 /* The table row of phase name: its sss (5th column), sss_e (6th) and
  * trips (last). */
@@ -83,9 +75,9 @@ static void test_short_demo(void **state)
 		 "bash mk/demo.sh %s %s 2>&1",
 		 scn, DEMO_BIN, dir);
 	int st;
-	int64_t t0 = mono_ns();
+	int64_t t0 = tu_mono_ns();
 	char *out = tu_run(cmd, &st);
-	double took_s = (double)(mono_ns() - t0) * 1e-9;
+	double took_s = (double)(tu_mono_ns() - t0) * 1e-9;
 	tu_print_text(stdout, out);
 	print_message("the short demo took %.1f s (its scenario 90 s)\n", took_s);
 	assert_int_equal(st, 0);

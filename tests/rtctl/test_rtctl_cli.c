@@ -21,7 +21,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -188,13 +187,6 @@ static void test_rtloop_down_names_the_unit(void **state)
 	free(out);
 }
 
-static int64_t mono_ms(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
-}
-
 static int count_of(const char *text, const char *what)
 {
 	int n = 0;
@@ -216,7 +208,7 @@ static void test_status_watch_redraws_on_a_terminal(void **state)
 	}
 	static char out[1 << 16];
 	size_t n = 0;
-	int64_t end = mono_ms() + 10000;
+	int64_t end = tu_mono_ns() / 1000000 + 10000;
 	for (;;) {
 		struct pollfd p = { .fd = master, .events = POLLIN };
 		int rc = poll(&p, 1, 200);
@@ -226,7 +218,7 @@ static void test_status_watch_redraws_on_a_terminal(void **state)
 				break; /* EIO: the child closed the terminal */
 			n += (size_t)k;
 		}
-		assert_true(mono_ms() < end);
+		assert_true(tu_mono_ns() / 1000000 < end);
 	}
 	out[n] = '\0';
 	close(master);

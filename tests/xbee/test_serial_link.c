@@ -20,7 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <termios.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "drivers/xbee/serial_link.h"
@@ -122,13 +121,6 @@ static void test_bytes_loss_and_reopen(void **state)
 	unlink(link);
 }
 
-static int64_t mono_ns(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
 struct attempts {
 	int n;
 	int retry_ms[16];
@@ -142,7 +134,7 @@ static void on_attempt(void *arg, enum serial_event ev, const char *msg)
 	if (ev != SERIAL_OPEN_FAILED || a->n >= 16 || !r)
 		return;
 	a->retry_ms[a->n] = atoi(r + strlen("retrying in "));
-	a->t_ns[a->n++] = mono_ns();
+	a->t_ns[a->n++] = tu_mono_ns();
 }
 
 static void test_reopen_backs_off(void **state)
