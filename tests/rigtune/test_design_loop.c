@@ -12,12 +12,16 @@
  *    says stable or not, and config/scenarios/perturb.scn, started at the
  *    drilling equilibrium with a kick, must decay (the bit-speed swing at
  *    20-25 s below that of the first second) or grow (to more than twice it)
- *    accordingly.
+ *    accordingly;
+ *  - where the models part: a design the paper's Padé-2 calls stable and
+ *    the exact delays and the exact sampled-data loop call unstable grows
+ *    into stick-slip in 200 s of simulation.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "tests/rigtune/json_min.h"
 #include "tests/testutil.h"
@@ -105,17 +109,17 @@ static bool rigtune_stable(double k, double zc)
 }
 
 /* Peak-to-peak bit speed (RPM) in the first second (the kick and its first
- * swings) and late in the run (20 to 25 s). */
-static void simulate(double k, double zc, double *early, double *late)
+ * swings) and in the scenario's late phase (perturb.scn: 20 to 25 s). */
+static void simulate_scn(const char *scn, double k, double zc, double *early, double *late)
 {
 	char cmd[768];
 	snprintf(cmd, sizeof cmd,
-		 RIGSIM_BIN " --offline -c config/sim.ini --scenario config/scenarios/perturb.scn "
+		 RIGSIM_BIN " --offline -c config/sim.ini --scenario %s "
 			    TELEMETRY " --set plant.start=equilibrium --set plant.start_kick_rad_s=0.3"
 				      " --set control.omega_ramp_rad_s2=10000"
 				      " --set control.feedback_k_n_s2_per_rad=%.17g"
 				      " --set control.feedback_zc_per_s=%.17g --json",
-		 k, zc);
+		 scn, k, zc);
 	int st;
 	char *out = tu_run(cmd, &st);
 	assert_int_equal(st, 0);
@@ -134,6 +138,74 @@ static void simulate(double k, double zc, double *early, double *late)
 	assert_true(json_number(out, "phases.3.omega2_max_rpm", &mx));
 	*late = mx - mn;
 	free(out);
+}
+
+static void simulate(double k, double zc, double *early, double *late)
+{
+	simulate_scn("config/scenarios/perturb.scn", k, zc, early, late);
+}
+
+/* rigtune check's verdicts of the three models on one design. */
+static void verdicts(double k, double zc, bool *exact, bool *pade2, bool *sampled, double *gm_exact,
+		     double *gm_pade2)
+{
+	char cmd[512];
+	snprintf(cmd, sizeof cmd, RIGTUNE_BIN " check %.17g %.17g -c config/sim.ini " TELEMETRY " --json",
+		 k, zc);
+	int st;
+	char *out = tu_run(cmd, &st);
+	assert_true(json_bool(out, "design.exact.stable", exact));
+	assert_true(json_bool(out, "design.pade2.stable", pade2));
+	assert_true(json_bool(out, "design.sampled.stable", sampled));
+	assert_true(json_number(out, "design.exact.gain_margin_up", gm_exact));
+	assert_true(json_number(out, "design.pade2.gain_margin_up", gm_pade2));
+	free(out);
+}
+
+/* The case rigtune exists for: along the recommended design's K, between
+ * the gain the exact delays allow and the larger one the paper's Padé-2
+ * allows, Padé-2 calls the loop stable, the exact delays and the exact
+ * sampled-data loop call it unstable, and 200 s of simulation from a kick
+ * at the drilling equilibrium grow into stick-slip; a design inside all
+ * three (0.9 of the exact limit) stays at the noise floor. */
+static void test_pade_misjudges_what_the_simulation_rejects(void **state)
+{
+	(void)state;
+	double k, zc;
+	recommended(&k, &zc);
+	bool ex, pa, sa;
+	double gm_ex, gm_pa;
+	verdicts(k, zc, &ex, &pa, &sa, &gm_ex, &gm_pa);
+	assert_true(ex && pa && sa);
+	assert_true(gm_pa > 1.05 * gm_ex); /* the two models part here */
+	char scn[96];
+	snprintf(scn, sizeof scn, "/tmp/rtrig-tune-long.%d.scn", (int)getpid());
+	FILE *f = fopen(scn, "w");
+	assert_non_null(f);
+	fputs("0 mode wob\n0.001 mode feedback\n1 phase early\n20 phase mid\n180 phase late\n"
+	      "200 end\n",
+	      f);
+	assert_int_equal(fclose(f), 0);
+	const double between = k * (gm_ex + 0.75 * (gm_pa - gm_ex)), inside = k * 0.9 * gm_ex;
+	double early, late;
+	verdicts(between, zc, &ex, &pa, &sa, &gm_ex, &gm_pa);
+	simulate_scn(scn, between, zc, &early, &late);
+	printf("K = %.4f: exact %s, Padé-2 %s, sampled-data %s; simulation: swing %.2f RPM in the "
+	       "first second, %.2f RPM at 180-200 s\n",
+	       between, ex ? "stable" : "unstable", pa ? "stable" : "unstable",
+	       sa ? "stable" : "unstable", early, late);
+	assert_true(pa);
+	assert_false(ex);
+	assert_false(sa);
+	assert_true(late > 5 * early); /* stick-slip */
+	verdicts(inside, zc, &ex, &pa, &sa, &gm_ex, &gm_pa);
+	simulate_scn(scn, inside, zc, &early, &late);
+	printf("K = %.4f: exact %s, Padé-2 %s, sampled-data %s; simulation: %.2f RPM, then %.2f RPM\n",
+	       inside, ex ? "stable" : "unstable", pa ? "stable" : "unstable",
+	       sa ? "stable" : "unstable", early, late);
+	assert_true(ex && pa && sa);
+	assert_true(late < early);
+	unlink(scn);
 }
 
 static void test_verdicts_agree_with_simulation(void **state)
@@ -167,6 +239,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_rigtune_design_mitigates_stick_slip_offline),
 		cmocka_unit_test(test_verdicts_agree_with_simulation),
+		cmocka_unit_test(test_pade_misjudges_what_the_simulation_rejects),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
