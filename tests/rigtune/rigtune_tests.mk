@@ -7,18 +7,21 @@ TUNE_TEST_LDLIBS := $(TUNE_LDLIBS)
 TUNE_FIXTURE := tests/rigtune/tune_fixture.c tests/rigtune/json_min.c tests/rigtune/rigtune_exec.c
 
 TUNE_TESTS := test_tune_margins test_tune_pade test_tune_nyquist test_tune_clpoles \
-	test_tune_rig test_tune_paper test_tune_design test_tune_json test_rigtune_cli \
-	test_rigtune_outputs
+	test_tune_rig test_tune_paper test_tune_design test_tune_json test_rigtune_cli
 
 $(foreach t,$(TUNE_TESTS),$(eval $(call test_prog,$(t),tests/rigtune/$(t).c $(TUNE_FIXTURE),$(TUNE_TEST_LIBS),$(TUNE_TEST_LDLIBS))))
 
 # The program tests run the binary of this build (build/ or build/san/):
-# test_rigtune_cli its interface, test_rigtune_outputs what region, envelope,
-# bode and nyquist write.
+# test_rigtune_cli its interface, test_rigtune_outputs what region and
+# envelope write (and the no-design case, the plots), test_rigtune_freq what
+# bode and nyquist write, both through rigtune_outputs_lib.
 $(OBJ)/tests/rigtune/test_rigtune_cli.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"'
 $(TESTBIN)/test_rigtune_cli: | $(RIGTUNE)
-$(OBJ)/tests/rigtune/test_rigtune_outputs.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"'
-$(TESTBIN)/test_rigtune_outputs: | $(RIGTUNE)
+RO_TESTS := test_rigtune_outputs test_rigtune_freq
+$(foreach t,$(RO_TESTS),$(eval $(call test_prog,$(t),tests/rigtune/$(t).c tests/rigtune/rigtune_outputs_lib.c $(TUNE_FIXTURE),$(TUNE_TEST_LIBS),$(TUNE_TEST_LDLIBS))))
+$(OBJ)/tests/rigtune/rigtune_outputs_lib.o: CPPFLAGS += -DRIGTUNE_BIN='"$(RIGTUNE)"'
+$(foreach t,$(RO_TESTS),$(eval $(TESTBIN)/$(t): | $(RIGTUNE)))
+TESTS += $(RO_TESTS)
 
 TESTS += $(TUNE_TESTS)
 
