@@ -36,10 +36,13 @@ $(OBJ)/tests/rig/test_rig_scenario.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DX
 	-DSTEPPERD_BIN='"$(STEPPERD)"' -DRTLOOP_BIN='"$(RTLOOP)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"'
 
-$(eval $(call test_prog,test_rig_can,tests/rig/test_rig_can.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS)))
-TESTS += test_rig_can
-$(TESTBIN)/test_rig_can: | $(RIGSIM) $(SERVOD) $(LOADCELLD) $(STEPPERD)
-$(OBJ)/tests/rig/test_rig_can.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSERVOD_BIN='"$(SERVOD)"' \
+# test_rig_can (servod) and test_rig_loadcell (loadcelld) on rigsim's CAN
+# devices, through their fixture rig_can_fx.
+RIG_CAN_TESTS := test_rig_can test_rig_loadcell
+$(foreach t,$(RIG_CAN_TESTS),$(eval $(call test_prog,$(t),tests/rig/$(t).c tests/rig/rig_can_fx.c $(RIG_HARNESS),$(RIG_TEST_LIBS),$(RIG_TEST_LDLIBS))))
+TESTS += $(RIG_CAN_TESTS)
+$(foreach t,$(RIG_CAN_TESTS),$(eval $(TESTBIN)/$(t): | $(RIGSIM) $(SERVOD) $(LOADCELLD) $(STEPPERD)))
+$(OBJ)/tests/rig/rig_can_fx.o: CPPFLAGS += -DRIGSIM_BIN='"$(RIGSIM)"' -DSERVOD_BIN='"$(SERVOD)"' \
 	-DLOADCELLD_BIN='"$(LOADCELLD)"' -DSTEPPERD_BIN='"$(STEPPERD)"'
 
 # test_rig_faults: the run in its file, the rig, the faults and the
